@@ -1,0 +1,12 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""Test set-up: an own ROS domain per test run, discovery on loopback only."""
+
+import os
+import random
+
+# Set before rclpy is imported anywhere, so that every process of this run
+# (the tests and the nodes they start) shares one domain that other runs
+# on the machine are unlikely to use.
+os.environ.setdefault('ROS_DOMAIN_ID', str(random.Random(os.getpid()).randint(1, 101)))
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
