@@ -1,0 +1,56 @@
+# Parameters of planet_gear_ros modal_node (ROS 2 params-file format).
+# Generated from planet_gear_ros.core.parameters.SCHEMA:
+#   python -m planet_gear_ros config > config/gearbox.yaml
+# Defaults reproduce Table 1 of Pust, Pesek, Radolfova. planet_mass and
+# ring_inertia differ from the printed 42 kg and 200 kg*m^2: only 40 kg
+# and 20 kg*m^2 reproduce the table (sqrt((kc + 2 kr)/m2)/2pi = 1779.4 Hz
+# and sqrt((k1 + k2 + kc)/m2)/2pi = 2869.2 Hz need m2 = 40 kg; a thin
+# 250 kg ring of radius 0.3 m has 22.5 kg*m^2, not 200).
+modal_node:
+  ros__parameters:
+    # number of planets on the fixed carrier; symbol N; range [1, 32]
+    planet_count: 4
+    # angular position of each planet on the carrier circle, counter-clockwise from the x axis; empty = equally spaced, planet 1 at 90 deg, numbered clockwise as in the paper; symbol psi_i; unit deg; range [-360, 360]
+    planet_angles_deg: []
+    # tangential ring-planet mesh stiffness; symbol k1; unit N/m; range [0, 1e+13]
+    ring_mesh_stiffness: 4000000000.0
+    # tangential sun-planet mesh stiffness; symbol k2; unit N/m; range [0, 1e+13]
+    sun_mesh_stiffness: 4000000000.0
+    # radial mesh stiffness of both meshes (negative, eq. 2); used when mesh_force is 0; symbol kr; unit N/m; range [-1e+12, 1e+12]
+    radial_mesh_stiffness: -40000.0
+    # preload force in each mesh; > 0 derives the radial stiffness of each mesh from eq. 2 instead of radial_mesh_stiffness; symbol F; unit N; range [0, 1e+09]
+    mesh_force: 0.0
+    # pressure angle of both meshes, used with mesh_force; symbol alpha; unit deg; range [1, 60]
+    pressure_angle_deg: 20.0
+    # stiffness of each flexible planet pin, both translations; symbol kc; unit N/m; range [0, 1e+13]
+    pin_stiffness: 5000000000.0
+    # stiffness of the sun support, both translations; 0 = floating sun; symbol k3; unit N/m; range [0, 1e+13]
+    sun_support_stiffness: 0.0
+    # pitch radius of the ring; symbol r1; unit m; range [0.0001, 10]
+    ring_radius: 0.3
+    # pitch radius of a planet; symbol r2; unit m; range [0.0001, 10]
+    planet_radius: 0.12
+    # pitch radius of the sun; symbol r3; unit m; range [0.0001, 10]
+    sun_radius: 0.06
+    # mass of a planet (paper prints 42 kg; 40 kg reproduces Table 1); symbol m2; unit kg; range [1e-06, 1e+06]
+    planet_mass: 40.0
+    # mass of the sun; symbol m3; unit kg; range [1e-06, 1e+06]
+    sun_mass: 25.0
+    # moment of inertia of the ring (paper prints 200 kg*m^2; 20 reproduces Table 1); symbol Theta1; unit kg*m^2; range [1e-09, 1e+06]
+    ring_inertia: 20.0
+    # moment of inertia of a planet; symbol Theta2; unit kg*m^2; range [1e-09, 1e+06]
+    planet_inertia: 0.5
+    # moment of inertia of the sun; symbol Theta3; unit kg*m^2; range [1e-09, 1e+06]
+    sun_inertia: 0.05
+    # modal damping ratio of every mode; symbol zeta; range [0, 0.99]
+    modal_damping_ratio: 0.02
+    # sample rate of simulated responses; 0 = 20 x the highest natural frequency; symbol f_s; unit Hz; range [0, 1e+07]
+    response_sample_rate_hz: 0.0
+    # length of a simulated response; 0 = five decay times of the lowest vibrating mode; symbol T; unit s; range [0, 3600]
+    response_duration_s: 0.0
+    # write a Rerun .rrd recording to this file; empty = none
+    rerun_recording_path: ''
+    # stream to a running Rerun viewer at this gRPC url, e.g. rerun+http://127.0.0.1:9876/proxy; empty = none
+    rerun_url: ''
+    # start a local Rerun viewer and stream to it
+    rerun_spawn: false

@@ -1,0 +1,81 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+Command line without ROS: ``python -m planet_gear_ros COMMAND``.
+
+Commands
+--------
+spectrum
+    Print the spectrum as a table, or as JSON with ``--json``.
+config
+    Print the default parameters as a ROS params file (config/gearbox.yaml).
+record
+    Write the Rerun recording the node would stream, without ROS.
+
+Invalid input exits with status 2 and one line naming the parameter and the
+rule it broke.
+
+"""
+
+import argparse
+import json
+import sys
+
+from planet_gear_ros.core.parameters import (ParameterError, Parameters, SPECS,
+                                             load_ros_yaml, parse_text, to_ros_yaml)
+from planet_gear_ros.core.spectrum import UnstableError, spectrum
+
+
+def parameters_from_arguments(arguments):
+    """Defaults, overridden by ``--params`` FILE, then by each ``--set``."""
+    values = load_ros_yaml(arguments.params) if arguments.params else {}
+    for assignment in arguments.set:
+        name, separator, text = assignment.partition('=')
+        if not separator:
+            raise ParameterError('--set', 'takes NAME=VALUE', assignment)
+        if name not in SPECS:
+            raise ParameterError(name, 'is not a parameter of planet_gear_ros')
+        values[name] = parse_text(SPECS[name], text)
+    return Parameters.from_mapping(values)
+
+
+def _parser():
+    parser = argparse.ArgumentParser(prog='python -m planet_gear_ros',
+                                     description=__doc__.split('\n')[0])
+    commands = parser.add_subparsers(dest='command', required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument('--params', metavar='FILE',
+                        help='ROS params file, e.g. config/gearbox.yaml')
+    common.add_argument('--set', metavar='NAME=VALUE', action='append', default=[],
+                        help='override one parameter (repeatable)')
+    show = commands.add_parser('spectrum', parents=[common], help='print the spectrum')
+    show.add_argument('--json', action='store_true', help='print JSON instead of a table')
+    commands.add_parser('config', parents=[common],
+                        help='print the parameters as a ROS params file')
+    record = commands.add_parser('record', parents=[common],
+                                 help='write a Rerun recording without ROS')
+    record.add_argument('--out', metavar='FILE.rrd', required=True)
+    return parser
+
+
+def main(argv=None):
+    """Run the command line; return the exit status."""
+    parser = _parser()
+    arguments = parser.parse_args(argv)
+    try:
+        parameters = parameters_from_arguments(arguments)
+        if arguments.command == 'config':
+            sys.stdout.write(to_ros_yaml(parameters))
+        elif arguments.command == 'record':
+            from planet_gear_ros.rerun_sink import record_file
+            record_file(parameters, arguments.out)
+        else:
+            result = spectrum(parameters)
+            if arguments.json:
+                print(json.dumps(result.to_dict(), indent=2))
+            else:
+                print(result.table())
+    except (ParameterError, UnstableError) as error:
+        print(f'error: {error}', file=sys.stderr)
+        return 2
+    return 0

@@ -1,0 +1,152 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""The schema, validation, the YAML config and the command line."""
+
+import json
+import math
+from pathlib import Path
+import subprocess
+import sys
+
+import pytest
+
+from planet_gear_ros.core import ParameterError, Parameters, SCHEMA, load_ros_yaml, spectrum
+from planet_gear_ros.core.parameters import to_ros_yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / 'config' / 'gearbox.yaml'
+
+
+def test_schema_defaults_are_the_issue_table():
+    p = Parameters()
+    assert (p.planet_count, p.planet_angles_deg) == (4, ())
+    assert (p.ring_mesh_stiffness, p.sun_mesh_stiffness) == (4.0e9, 4.0e9)
+    assert (p.radial_mesh_stiffness, p.mesh_force, p.pressure_angle_deg) == (-4.0e4, 0.0, 20.0)
+    assert (p.pin_stiffness, p.sun_support_stiffness) == (5.0e9, 0.0)
+    assert (p.ring_radius, p.planet_radius, p.sun_radius) == (0.30, 0.12, 0.06)
+    assert (p.planet_mass, p.sun_mass) == (40.0, 25.0)
+    assert (p.ring_inertia, p.planet_inertia, p.sun_inertia) == (20.0, 0.5, 0.05)
+
+
+def test_every_spec_is_complete():
+    for spec in SCHEMA:
+        assert spec.description
+        assert spec.kind in ('int', 'float', 'float_array', 'str', 'bool')
+        if spec.kind in ('int', 'float', 'float_array'):
+            assert spec.low < spec.high
+        if spec.group == 'gearbox':
+            assert spec.symbol
+
+
+def test_config_file_is_the_schema_rendered():
+    """config/gearbox.yaml derives from SCHEMA (python -m planet_gear_ros config)."""
+    assert CONFIG.read_text(encoding='utf-8') == to_ros_yaml()
+    assert Parameters.from_mapping(load_ros_yaml(CONFIG)) == Parameters()
+    text = CONFIG.read_text(encoding='utf-8')
+    assert '42 kg' in text and '200 kg*m^2' in text
+
+
+@pytest.mark.parametrize('name, value, rule', [
+    ('planet_mass', -1.0, 'must lie in'),
+    ('planet_mass', math.nan, 'must be finite'),
+    ('pin_stiffness', math.inf, 'must be finite'),
+    ('pin_stiffness', 'stiff', 'must be a number'),
+    ('pin_stiffness', True, 'must be a number'),
+    ('planet_count', 0, 'must lie in'),
+    ('planet_count', 4.0, 'must be an integer'),
+    ('planet_angles_deg', [90.0, 0.0], 'must be empty or hold planet_count = 4'),
+    ('planet_angles_deg', [90.0, 90.0, 0.0, 360.0], 'distinct'),
+    ('planet_angles_deg', 'north', 'must be a list'),
+    ('rerun_spawn', 'yes', 'must be true or false'),
+])
+def test_bad_values_name_the_parameter_and_rule(name, value, rule):
+    with pytest.raises(ParameterError) as caught:
+        Parameters.from_mapping({name: value})
+    assert caught.value.name == name
+    assert rule in str(caught.value)
+    assert str(caught.value).startswith(f'{name}: ')
+
+
+def test_unknown_parameter_is_named():
+    with pytest.raises(ParameterError, match='^bogus: is not a parameter'):
+        Parameters().replace(bogus=1)
+
+
+def test_integers_are_accepted_for_floats_and_converted():
+    p = Parameters(pin_stiffness=6000000000, planet_angles_deg=[90, 0, -90, 180])
+    assert isinstance(p.pin_stiffness, float)
+    assert p.planet_angles_deg == (90.0, 0.0, -90.0, 180.0)
+
+
+def test_params_file_errors_name_the_file(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('modal_node:\n  ros__parameters:\n    planet_mass: [1, 2\n')
+    with pytest.raises(ParameterError, match='bad.yaml: cannot be read as YAML'):
+        load_ros_yaml(bad)
+    unknown = tmp_path / 'unknown.yaml'
+    unknown.write_text('modal_node:\n  ros__parameters:\n    planet_mas: 40.0\n')
+    with pytest.raises(ParameterError, match=r"^planet_mas: .*unknown.yaml"):
+        load_ros_yaml(unknown)
+    wildcard = tmp_path / 'wild.yaml'
+    wildcard.write_text('/**:\n  ros__parameters:\n    pin_stiffness: 6.0e9\n')
+    assert load_ros_yaml(wildcard) == {'pin_stiffness': 6.0e9}
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, '-m', 'planet_gear_ros', *args],
+                          capture_output=True, text=True, cwd=ROOT, timeout=60)
+
+
+def test_cli_json_matches_the_core():
+    run = _cli('spectrum', '--params', str(CONFIG), '--set', 'pin_stiffness=6e9', '--json')
+    assert run.returncode == 0, run.stderr
+    document = json.loads(run.stdout)
+    expected = spectrum(Parameters(pin_stiffness=6e9))
+    assert document['frequencies_hz'] == pytest.approx(expected.frequencies_hz.tolist(),
+                                                       rel=1e-12, abs=1e-9)
+    assert len(document['dof_labels']) == 16
+    assert [c['multiplicity'] for c in document['clusters']] == \
+        [c.multiplicity for c in expected.clusters]
+    assert all({'frequency_hz', 'multiplicity', 'classes'} <= set(c)
+               for c in document['clusters'])
+
+
+def test_cli_table_lists_every_mode():
+    run = _cli('spectrum')
+    assert run.returncode == 0
+    rows = run.stdout.strip().splitlines()[1:]
+    assert len(rows) == 16
+    assert rows[4].split()[1:3] == ['1779.39', '4']
+
+
+@pytest.mark.parametrize('args, fragment', [
+    (('--set', 'planet_mass=-3'), 'planet_mass: must lie in'),
+    (('--set', 'planet_count=two'), 'planet_count: must be an integer'),
+    (('--set', 'nonsense=1'), 'nonsense: is not a parameter'),
+    (('--set', 'radial_mesh_stiffness=-1e8', '--set', 'pin_stiffness=1e7'), 'unstable'),
+    (('--params', 'missing.yaml'), 'missing.yaml: cannot be read'),
+])
+def test_cli_errors_exit_2_with_one_line(args, fragment):
+    run = _cli('spectrum', *args)
+    assert run.returncode == 2
+    assert run.stdout == ''
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and fragment in lines[0]
+
+
+def test_cli_config_prints_the_yaml():
+    run = _cli('config', '--set', 'planet_count=5')
+    assert run.returncode == 0
+    assert 'planet_count: 5' in run.stdout
+    assert run.stdout == to_ros_yaml(Parameters(planet_count=5))
+
+
+def test_core_imports_nothing_from_ros_or_rerun():
+    code = ('import sys, planet_gear_ros.core, planet_gear_ros.cli; '
+            'bad = [m for m in sys.modules if m.split(".")[0] in '
+            '("rclpy", "rerun", "std_msgs", "rcl_interfaces", "planet_gear_ros.modal_node")]; '
+            'print(bad)')
+    run = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == '[]'

@@ -1,0 +1,111 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""Modal responses against independent integration and closed forms."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from planet_gear_ros.core import (Excitation, ParameterError, Parameters, build_model,
+                                  iter_response, sampling, simulate, spectrum)
+from planet_gear_ros.core.response import damping_matrix
+
+
+@pytest.fixture(scope='module')
+def default():
+    params = Parameters()
+    return params, build_model(params), spectrum(params)
+
+
+def _integrate(model, spec, excitation, zeta, times):
+    eta0, deta0 = excitation.modal_initial_conditions(spec)
+    damping = damping_matrix(spec, zeta)
+    inverse_mass = 1.0 / model.mass_diagonal
+    n = len(model.mass_diagonal)
+
+    def rhs(_, state):
+        q, v = state[:n], state[n:]
+        return np.concatenate([v, -inverse_mass * (model.stiffness @ q + damping @ v)])
+
+    state0 = np.concatenate([spec.modes @ eta0, spec.modes @ deta0])
+    solution = solve_ivp(rhs, (0.0, times[-1]), state0, method='DOP853', t_eval=times,
+                         rtol=1e-12, atol=1e-16)
+    assert solution.success
+    return solution.y[:n].T
+
+
+@pytest.mark.parametrize('excitation', [
+    Excitation.impulse('y2_1'), Excitation.impulse('phi3'), Excitation.mode(5),
+    Excitation.all_modes(0.01)])
+def test_response_matches_solve_ivp_on_m_c_k(default, excitation):
+    _, model, spec = default
+    zeta = 0.02
+    rate, count = sampling(spec, zeta, duration_s=0.02)
+    response = simulate(spec, excitation, zeta, rate, count)
+    reference = _integrate(model, spec, excitation, zeta, response.time_s)
+    error = np.max(np.abs(response.physical - reference)) / np.max(np.abs(reference))
+    assert error <= 1e-6
+
+
+def test_chunks_join_seamlessly(default):
+    _, _, spec = default
+    whole = simulate(spec, Excitation.impulse('x3'), 0.05, 50000.0, 3000)
+    pieces = list(iter_response(spec, Excitation.impulse('x3'), 0.05, 50000.0, 3000,
+                                chunk_samples=256))
+    assert [len(p.time_s) for p in pieces] == [256] * 11 + [184]
+    np.testing.assert_allclose(np.concatenate([p.physical for p in pieces]), whole.physical,
+                               rtol=0, atol=1e-12 * np.max(np.abs(whole.physical)))
+    np.testing.assert_allclose(np.concatenate([p.time_s for p in pieces]), whole.time_s)
+
+
+def test_single_mode_rings_at_its_damped_frequency_and_decays(default):
+    _, _, spec = default
+    index, zeta = 3, 0.01
+    omega = 2 * np.pi * spec.frequencies_hz[index]
+    response = simulate(spec, Excitation.mode(index, 2.0), zeta, 200000.0, 4000)
+    expected = 2.0 * np.exp(-zeta * omega * response.time_s) * (
+        np.cos(omega * np.sqrt(1 - zeta ** 2) * response.time_s)
+        + zeta / np.sqrt(1 - zeta ** 2) * np.sin(omega * np.sqrt(1 - zeta ** 2)
+                                                  * response.time_s))
+    np.testing.assert_allclose(response.modal[:, index], expected, atol=1e-12)
+    others = np.delete(response.modal, index, axis=1)
+    assert np.max(np.abs(others)) == 0.0
+    np.testing.assert_allclose(response.physical, np.outer(response.modal[:, index],
+                                                          spec.modes[:, index]), atol=1e-14)
+
+
+def test_rigid_rotation_is_removed_not_drifting(default):
+    _, _, spec = default
+    # An impulse on the ring also starts the rigid rotation; it is removed.
+    response = simulate(spec, Excitation.impulse('phi1'), 0.02, 100000.0, 20000)
+    assert np.all(response.modal[:, 0] == 0.0)
+    late = np.max(np.abs(response.physical[-1000:]))
+    early = np.max(np.abs(response.physical[:1000]))
+    assert late < 0.2 * early
+
+
+def test_impulse_gives_unit_velocity_minus_rigid_part(default):
+    _, _, spec = default
+    eta0, deta0 = Excitation.impulse('x2_2').modal_initial_conditions(spec)
+    velocity = spec.modes @ deta0
+    rigid = spec.modes[:, 0] * (spec.modes[:, 0] @ (spec.mass_diagonal * np.eye(16)[5]))
+    np.testing.assert_allclose(velocity + rigid, np.eye(16)[5], atol=1e-12)
+    assert np.all(eta0 == 0)
+
+
+def test_automatic_sampling(default):
+    _, _, spec = default
+    rate, count = sampling(spec, 0.02)
+    assert rate == pytest.approx(20 * spec.frequencies_hz[-1])
+    lowest = 2 * np.pi * spec.frequencies_hz[1]
+    assert count / rate == pytest.approx(5 / (0.02 * lowest), rel=1e-3)
+    rate0, count0 = sampling(spec, 0.0)
+    assert count0 / rate0 == pytest.approx(20 * 2 * np.pi / lowest, rel=1e-3)
+
+
+def test_bad_excitations_are_named(default):
+    _, _, spec = default
+    with pytest.raises(ParameterError, match='impulse DOF must be one of'):
+        Excitation.impulse('y9').modal_initial_conditions(spec)
+    with pytest.raises(ParameterError, match='mode index'):
+        Excitation.mode(16).modal_initial_conditions(spec)

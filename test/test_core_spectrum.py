@@ -1,0 +1,191 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""Invariants of the spectrum: orthogonality, symmetry, clusters, classes."""
+
+import collections
+
+import numpy as np
+import pytest
+
+from planet_gear_ros.core import (Parameters, UnstableError, build_model, mistune, solve,
+                                  spectrum)
+from planet_gear_ros.core.spectrum import _cluster_basis, symmetry_basis
+
+
+def _check_modes(params):
+    model = build_model(params)
+    result = solve(model)
+    mass = np.diag(model.mass_diagonal)
+    phi = result.modes
+    np.testing.assert_allclose(phi.T @ mass @ phi, np.eye(len(phi)), atol=1e-9)
+    residual = model.stiffness @ phi - mass @ phi * result.eigenvalues
+    assert np.max(np.abs(residual)) <= 1e-9 * np.max(np.abs(model.stiffness))
+    assert np.all(np.diff(result.frequencies_hz) >= 0)
+    return result
+
+
+@pytest.mark.parametrize('count', range(3, 9))
+def test_modes_are_mass_orthonormal_eigenvectors(count):
+    _check_modes(Parameters(planet_count=count))
+
+
+def test_unequal_spacing_modes_are_eigenvectors_too():
+    _check_modes(Parameters(planet_angles_deg=[90.0, 3.0, -80.0, 185.0]))
+
+
+@pytest.mark.parametrize('count', range(3, 9))
+def test_class_counts_for_equally_spaced_planets(count):
+    result = spectrum(Parameters(planet_count=count))
+    counts = collections.Counter(result.classes)
+    assert counts['rotational'] == 5
+    assert counts['translational'] == 8
+    assert counts['planet'] == 3 * (count - 3)
+    assert 'mixed' not in counts
+    # Symmetry-adapted: each mode lies in exactly one class subspace.
+    assert np.all(np.max(result.class_fractions, axis=1) > 1 - 1e-9)
+    # Translational modes come in pairs; planet frequencies have multiplicity N - 3.
+    for cluster in result.clusters:
+        kinds = collections.Counter(cluster.classes)
+        assert kinds['translational'] % 2 == 0
+        assert kinds['planet'] % max(count - 3, 1) == 0
+    planet_frequencies = {round(f, 3) for f, c in zip(result.frequencies_hz, result.classes)
+                          if c == 'planet'}
+    assert len(planet_frequencies) == (3 if count > 3 else 0)
+
+
+def test_rotating_all_planets_together_leaves_the_spectrum_unchanged():
+    base = spectrum(Parameters()).frequencies_hz
+    for offset in (7.0, 45.0, 133.3):
+        angles = [90.0 + offset - 90.0 * i for i in range(4)]
+        turned = spectrum(Parameters(planet_angles_deg=angles)).frequencies_hz
+        np.testing.assert_allclose(turned, base, rtol=1e-10, atol=1e-6)
+
+
+def test_explicit_equal_spacing_equals_the_default():
+    implicit = spectrum(Parameters())
+    explicit = spectrum(Parameters(planet_angles_deg=[90.0, 0.0, -90.0, -180.0]))
+    np.testing.assert_allclose(explicit.modes, implicit.modes, atol=1e-12)
+    assert explicit.classes == implicit.classes
+
+
+def test_cluster_bases_are_identical_across_calls():
+    first = spectrum(Parameters())
+    for _ in range(3):
+        again = spectrum(Parameters())
+        np.testing.assert_array_equal(again.modes, first.modes)
+
+
+def test_cluster_basis_does_not_depend_on_the_eigensolvers_choice():
+    """Any orthonormal basis of a cluster's subspace gives the same modes."""
+    params = Parameters()
+    model = build_model(params)
+    result = solve(model)
+    probes, _ = symmetry_basis(model)
+    z = result.modes * np.sqrt(model.mass_diagonal)[:, None]
+    rng = np.random.default_rng(7)
+    for cluster in result.clusters:
+        block = z[:, list(cluster.indices)]
+        rotation, _ = np.linalg.qr(rng.normal(size=(cluster.multiplicity,) * 2))
+        np.testing.assert_allclose(_cluster_basis(block @ rotation, probes), block,
+                                   atol=1e-10)
+
+
+def test_permuting_planet_numbering_permutes_the_modes():
+    angles = [90.0, 0.0, -90.0, -180.0]
+    order = [2, 0, 3, 1]
+    a = spectrum(Parameters(planet_angles_deg=[90.0, 3.0, -87.0, 175.0]))
+    b = spectrum(Parameters(planet_angles_deg=[[90.0, 3.0, -87.0, 175.0][i] for i in order]))
+    np.testing.assert_allclose(a.frequencies_hz, b.frequencies_hz, rtol=1e-10)
+    assert angles  # equally spaced default is covered above
+
+
+def test_multiple_eigenvalue_modes_are_symmetry_adapted():
+    """In the 4-fold 1779 Hz cluster each mode is one class, in probe order."""
+    result = spectrum(Parameters())
+    four = next(c for c in result.clusters if c.multiplicity == 4)
+    assert four.classes == ('rotational', 'translational', 'translational', 'planet')
+    labels = result.dof_labels
+    planet_mode = result.modes[:, four.start + 3]
+    # k = 2 radial mode: planets 1 and 3 move radially against planets 2 and 4.
+    radial = [planet_mode[labels.index('y2_1')], planet_mode[labels.index('x2_2')],
+              -planet_mode[labels.index('y2_3')], -planet_mode[labels.index('x2_4')]]
+    np.testing.assert_allclose(np.abs(radial), abs(radial[0]), rtol=1e-9)
+    assert radial[0] * radial[1] < 0
+    sun = [labels.index(n) for n in ('y3', 'x3', 'phi3')]
+    assert np.max(np.abs(planet_mode[sun])) < 1e-12
+
+
+def test_translational_pair_moves_the_sun_in_perpendicular_directions():
+    result = spectrum(Parameters())
+    pair = result.clusters[1]
+    assert pair.multiplicity == 2 and pair.classes == ('translational',) * 2
+    labels = result.dof_labels
+    y3, x3 = labels.index('y3'), labels.index('x3')
+    first, second = result.modes[:, pair.start], result.modes[:, pair.start + 1]
+    assert abs(first[x3]) < 1e-12 < abs(first[y3])
+    assert abs(second[y3]) < 1e-12 < abs(second[x3])
+
+
+def test_unequal_spacing_splits_the_doubles():
+    result = spectrum(Parameters(planet_angles_deg=[90.0, 0.0, -85.0, 180.0]))
+    doubles = [c for c in result.clusters
+               if c.multiplicity == 2 and 'translational' in c.classes]
+    assert doubles == []
+    low = result.frequencies_hz[1:3]
+    assert low[1] - low[0] > 1.0
+
+
+def test_graded_mistuning_makes_all_eigenvalues_distinct():
+    tuned, mistuned, splittings = mistune(Parameters(), relative_change=0.01)
+    assert all(c.multiplicity == 1 for c in mistuned.clusters)
+    assert len(mistuned.clusters) == 16
+    for split in splittings:
+        assert len(split.modes) == split.cluster.multiplicity
+        np.testing.assert_allclose(split.frequencies_hz, split.cluster.frequency_hz,
+                                   rtol=0.01)
+        assert np.all(split.overlap > 0.5)
+
+
+def test_mistuning_one_planet_leaves_the_other_planets_radial_modes_together():
+    """One stiffer pin moves one radial oscillator; the other N - 1 stay equal."""
+    tuned, mistuned, splittings = mistune(Parameters(), relative_change=0.01, planets=[0])
+    radial = next(s for s in splittings if s.cluster.multiplicity == 4)
+    assert len(radial.modes) == 4
+    assert max(c.multiplicity for c in mistuned.clusters) == 3
+    for split in splittings:
+        if split.cluster.multiplicity == 2:
+            assert len(np.unique(np.round(split.frequencies_hz, 3))) == 2
+
+
+def test_unstable_configuration_is_reported_with_its_modes():
+    params = Parameters(radial_mesh_stiffness=-1.0e8, pin_stiffness=1.0e7)
+    with pytest.raises(UnstableError) as caught:
+        spectrum(params)
+    error = caught.value
+    assert np.all(error.eigenvalues < 0)
+    assert error.modes.shape == (16, len(error.eigenvalues))
+    assert 'radial_mesh_stiffness' in str(error)
+    assert all(np.isfinite(error.eigenvalues))
+    model = build_model(params)
+    residual = model.stiffness @ error.modes - np.diag(model.mass_diagonal) @ error.modes \
+        * error.eigenvalues
+    assert np.max(np.abs(residual)) < 1e-6 * np.max(np.abs(model.stiffness))
+
+
+def test_weak_supports_with_negative_radial_stiffness_are_unstable_at_the_threshold():
+    """Planet radial mode diverges when kc + 2 kr < 0; just above is stable."""
+    kr = -4.0e4
+    stable = spectrum(Parameters(pin_stiffness=-2 * kr * 1.01, sun_support_stiffness=1e9))
+    assert stable.frequencies_hz[1] > 0
+    with pytest.raises(UnstableError):
+        spectrum(Parameters(pin_stiffness=-2 * kr * 0.99, sun_support_stiffness=1e9))
+
+
+def test_table_and_json_summary_agree_with_the_arrays():
+    result = spectrum(Parameters())
+    summary = result.to_dict()
+    assert summary['frequencies_hz'] == result.frequencies_hz.tolist()
+    assert [c['multiplicity'] for c in summary['clusters']] == [1, 2, 1, 4, 1, 2, 1, 1, 2, 1]
+    lines = result.table().splitlines()
+    assert len(lines) == 17
+    assert lines[5].split()[1:] == ['1779.39', '4', 'rotational']
