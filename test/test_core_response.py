@@ -63,15 +63,15 @@ def test_single_mode_rings_at_its_damped_frequency_and_decays(default):
     index, zeta = 3, 0.01
     omega = 2 * np.pi * spec.frequencies_hz[index]
     response = simulate(spec, Excitation.mode(index, 2.0), zeta, 200000.0, 4000)
+    root = np.sqrt(1 - zeta ** 2)
+    phase = omega * root * response.time_s
     expected = 2.0 * np.exp(-zeta * omega * response.time_s) * (
-        np.cos(omega * np.sqrt(1 - zeta ** 2) * response.time_s)
-        + zeta / np.sqrt(1 - zeta ** 2) * np.sin(omega * np.sqrt(1 - zeta ** 2)
-                                                  * response.time_s))
+        np.cos(phase) + zeta / root * np.sin(phase))
     np.testing.assert_allclose(response.modal[:, index], expected, atol=1e-12)
     others = np.delete(response.modal, index, axis=1)
     assert np.max(np.abs(others)) == 0.0
-    np.testing.assert_allclose(response.physical, np.outer(response.modal[:, index],
-                                                          spec.modes[:, index]), atol=1e-14)
+    shape = np.outer(response.modal[:, index], spec.modes[:, index])
+    np.testing.assert_allclose(response.physical, shape, atol=1e-14)
 
 
 def test_rigid_rotation_is_removed_not_drifting(default):
