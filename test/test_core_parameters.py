@@ -67,6 +67,12 @@ def test_bad_values_name_the_parameter_and_rule(name, value, rule):
     assert str(caught.value).startswith(f'{name}: ')
 
 
+def test_mesh_force_needs_a_ring_planet_centre_distance():
+    with pytest.raises(ParameterError, match='^ring_radius: must exceed planet_radius'):
+        Parameters(mesh_force=100.0, ring_radius=0.1, planet_radius=0.12)
+    assert Parameters(ring_radius=0.1, planet_radius=0.12).mesh_force == 0.0
+
+
 def test_unknown_parameter_is_named():
     with pytest.raises(ParameterError, match='^bogus: is not a parameter'):
         Parameters().replace(bogus=1)

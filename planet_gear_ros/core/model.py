@@ -26,8 +26,6 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.parameters import ParameterError
-
 RING_ROTATION = 0
 
 
@@ -132,10 +130,6 @@ def mesh_radial_stiffnesses(parameters):
     p = parameters
     if p.mesh_force == 0.0:
         return p.radial_mesh_stiffness, p.radial_mesh_stiffness
-    if p.ring_radius <= p.planet_radius:
-        raise ParameterError('ring_radius',
-                             'must exceed planet_radius to derive the ring mesh '
-                             'radial stiffness from mesh_force', p.ring_radius)
     ring = radial_mesh_stiffness(p.mesh_force, p.pressure_angle_deg,
                                  p.ring_radius - p.planet_radius)
     sun = radial_mesh_stiffness(p.mesh_force, p.pressure_angle_deg,

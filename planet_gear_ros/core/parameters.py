@@ -205,6 +205,10 @@ def coerce(spec, value):
 
 def _check_consistency(values):
     """Rules that tie several parameters together."""
+    if values['mesh_force'] > 0 and values['ring_radius'] <= values['planet_radius']:
+        raise ParameterError('ring_radius', 'must exceed planet_radius when mesh_force > 0 '
+                             '(eq. 2 needs the ring-planet centre distance r1 - r2 > 0)',
+                             values['ring_radius'])
     angles = values['planet_angles_deg']
     count = values['planet_count']
     if angles:
@@ -309,7 +313,7 @@ def load_ros_yaml(path, node_name='modal_node'):
     if not isinstance(document, dict):
         raise ParameterError(str(path), 'must map a node name to ros__parameters')
     for key, section in document.items():
-        if str(key).lstrip('/') not in ('**', node_name):
+        if str(key).split('/')[-1] not in ('**', node_name):
             continue
         if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
             raise ParameterError(str(path), f'{key}: must contain a ros__parameters mapping')
