@@ -8,7 +8,8 @@ Commands
 spectrum
     Print the spectrum as a table, or as JSON with ``--json``.
 config
-    Print the default parameters as a ROS params file (config/gearbox.yaml).
+    Print the parameters as a ROS params file (config/gearbox.yaml), or with
+    ``--markdown`` the schema as the README's table.
 record
     Write the Rerun recording the node would stream, without ROS.
 
@@ -21,8 +22,9 @@ import argparse
 import json
 import sys
 
-from planet_gear_ros.core.parameters import (ParameterError, Parameters, SPECS,
-                                             load_ros_yaml, parse_text, to_ros_yaml)
+from planet_gear_ros.core.parameters import (load_ros_yaml, ParameterError, Parameters,
+                                             parse_text, SPECS, to_markdown_table,
+                                             to_ros_yaml)
 from planet_gear_ros.core.spectrum import UnstableError, spectrum
 
 
@@ -50,8 +52,10 @@ def _parser():
                         help='override one parameter (repeatable)')
     show = commands.add_parser('spectrum', parents=[common], help='print the spectrum')
     show.add_argument('--json', action='store_true', help='print JSON instead of a table')
-    commands.add_parser('config', parents=[common],
-                        help='print the parameters as a ROS params file')
+    config = commands.add_parser('config', parents=[common],
+                                 help='print the parameters as a ROS params file')
+    config.add_argument('--markdown', action='store_true',
+                        help='print the schema as a markdown table instead')
     record = commands.add_parser('record', parents=[common],
                                  help='write a Rerun recording without ROS')
     record.add_argument('--out', metavar='FILE.rrd', required=True)
@@ -65,7 +69,8 @@ def main(argv=None):
     try:
         parameters = parameters_from_arguments(arguments)
         if arguments.command == 'config':
-            sys.stdout.write(to_ros_yaml(parameters))
+            sys.stdout.write(to_markdown_table() if arguments.markdown
+                             else to_ros_yaml(parameters))
         elif arguments.command == 'record':
             from planet_gear_ros.rerun_sink import record_file
             record_file(parameters, arguments.out)

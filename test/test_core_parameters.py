@@ -11,7 +11,7 @@ import sys
 import pytest
 
 from planet_gear_ros.core import ParameterError, Parameters, SCHEMA, load_ros_yaml, spectrum
-from planet_gear_ros.core.parameters import to_ros_yaml
+from planet_gear_ros.core.parameters import to_markdown_table, to_ros_yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'config' / 'gearbox.yaml'
@@ -156,3 +156,8 @@ def test_core_imports_nothing_from_ros_or_rerun():
                          timeout=60)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == '[]'
+
+
+def test_readme_parameter_table_is_the_schema():
+    readme = (ROOT / 'README.md').read_text(encoding='utf-8')
+    assert to_markdown_table() in readme

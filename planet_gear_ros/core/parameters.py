@@ -354,3 +354,18 @@ def to_ros_yaml(parameters=None, node_name='modal_node'):
             rendered += '.0'
         lines.append(f'    {spec.name}: {rendered}')
     return '\n'.join(lines) + '\n'
+
+
+def to_markdown_table():
+    """Render :data:`SCHEMA` as the README's markdown parameter table."""
+    rows = ['| name | symbol | unit | default | range | description |',
+            '| --- | --- | --- | --- | --- | --- |']
+    for spec in SCHEMA:
+        default = f'{spec.default:g}' if spec.kind == 'float' else yaml.safe_dump(
+            list(spec.default) if spec.kind == 'float_array' else spec.default,
+            default_flow_style=True).splitlines()[0]
+        bounds = f'[{spec.low:g}, {spec.high:g}]' if spec.low is not None else ''
+        rows.append(f'| `{spec.name}` | {spec.symbol} | {spec.unit} | `{default}` | {bounds} '
+                    f'| {spec.description} |')
+    return '\n'.join(rows) + '\n'
+
