@@ -13,8 +13,8 @@ from planet_gear_ros.core import (ParameterError, Parameters, SCHEMA, SPECS, Uns
 NASTY_FLOATS = st.sampled_from([math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e-300,
                                 -1e-300, 1e300, -1e300, 5e-324])
 WRONG_TYPES = st.one_of(st.text(max_size=5), st.none(), st.booleans(),
-                        st.lists(st.floats(), max_size=3), st.dictionaries(st.text(), st.integers(),
-                                                                          max_size=1))
+                        st.lists(st.floats(), max_size=3),
+                        st.dictionaries(st.text(), st.integers(), max_size=1))
 
 
 def _plausible(spec):

@@ -4,10 +4,12 @@
 ROS-independent modal model of the planetary gearbox (numpy, scipy).
 
 Nouns: :class:`Parameters` (validated, from :data:`SCHEMA`), :class:`Model`
-(M, K, DOF labels), :class:`Spectrum` (frequencies, clusters, modes) and the
-response (:func:`iter_response`). Imports nothing from ROS or Rerun.
+(M, K, DOF labels), :class:`Spectrum` (frequencies, clusters, modes), the
+response (:func:`iter_response`) and design sweeps (:func:`sweep`). Imports
+nothing from ROS or Rerun.
 """
 
+from planet_gear_ros.core.batch import Sweep, frequencies, sweep
 from planet_gear_ros.core.model import (Model, build_model, dof_labels, geometry_warnings,
                                         planet_wing_radial, radial_mesh_stiffness)
 from planet_gear_ros.core.parameters import (ParameterError, Parameters, SCHEMA, SPECS,
@@ -18,7 +20,7 @@ from planet_gear_ros.core.spectrum import (Cluster, Spectrum, UnstableError, mis
                                            solve, spectrum)
 
 __all__ = [
-    'Cluster', 'Excitation', 'Model', 'ParameterError', 'Parameters', 'ResponseChunk',
+    'Cluster', 'Excitation', 'Model', 'Sweep', 'frequencies', 'sweep', 'ParameterError', 'Parameters', 'ResponseChunk',
     'SCHEMA', 'SPECS', 'Spectrum', 'UnstableError', 'build_model', 'dof_labels',
     'geometry_warnings', 'iter_response', 'load_ros_yaml', 'mistune', 'planet_wing_radial',
     'radial_mesh_stiffness', 'sampling', 'simulate', 'solve', 'spectrum', 'to_ros_yaml',

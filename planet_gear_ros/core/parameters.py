@@ -368,4 +368,3 @@ def to_markdown_table():
         rows.append(f'| `{spec.name}` | {spec.symbol} | {spec.unit} | `{default}` | {bounds} '
                     f'| {spec.description} |')
     return '\n'.join(rows) + '\n'
-
