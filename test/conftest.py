@@ -5,8 +5,19 @@
 import os
 import random
 
+import pytest
+
 # Set before rclpy is imported anywhere, so that every process of this run
 # (the tests and the nodes they start) shares one domain that other runs
 # on the machine are unlikely to use.
 os.environ.setdefault('ROS_DOMAIN_ID', str(random.Random(os.getpid()).randint(1, 101)))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+
+
+@pytest.fixture(scope='session')
+def ros():
+    """Initialise rclpy once for the test process (the probe side)."""
+    import rclpy
+    rclpy.init()
+    yield
+    rclpy.shutdown()

@@ -20,8 +20,9 @@ from planet_gear_ros.core.spectrum import (Cluster, Spectrum, UnstableError, mis
                                            solve, spectrum)
 
 __all__ = [
-    'Cluster', 'Excitation', 'Model', 'Sweep', 'frequencies', 'sweep', 'ParameterError', 'Parameters', 'ResponseChunk',
-    'SCHEMA', 'SPECS', 'Spectrum', 'UnstableError', 'build_model', 'dof_labels',
-    'geometry_warnings', 'iter_response', 'load_ros_yaml', 'mistune', 'planet_wing_radial',
-    'radial_mesh_stiffness', 'sampling', 'simulate', 'solve', 'spectrum', 'to_ros_yaml',
+    'Cluster', 'Excitation', 'Model', 'ParameterError', 'Parameters', 'ResponseChunk',
+    'SCHEMA', 'SPECS', 'Spectrum', 'Sweep', 'UnstableError', 'build_model', 'dof_labels',
+    'frequencies', 'geometry_warnings', 'iter_response', 'load_ros_yaml', 'mistune',
+    'planet_wing_radial', 'radial_mesh_stiffness', 'sampling', 'simulate', 'solve',
+    'spectrum', 'sweep', 'to_ros_yaml',
 ]
