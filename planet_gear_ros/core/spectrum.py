@@ -24,6 +24,7 @@ wave number and one class.
 """
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -150,6 +151,9 @@ def symmetry_basis(model):
     """
     Orthonormal symmetry coordinates in mass-weighted space.
 
+    They depend on the planet angles only and are cached per angle set (the
+    arrays are read-only).
+
     Per planet the translation is split into radial ρ_i and tangential τ_i
     (along e_r(ψ_i), e_t(ψ_i)); these and φ2,i are combined over the planets
     by real Fourier series in the planet index (wave number k). All planets
@@ -166,7 +170,12 @@ def symmetry_basis(model):
         φ3), k = 1 translational (with the sun translation), k ≥ 2 planet.
 
     """
-    psi = model.angles_rad
+    return _symmetry_basis(tuple(model.angles_rad.tolist()))
+
+
+@functools.lru_cache(maxsize=64)
+def _symmetry_basis(angles):
+    psi = np.asarray(angles)
     count = len(psi)
     n = 3 * count + 4
     sun = 3 * count + 1
@@ -212,7 +221,9 @@ def symmetry_basis(model):
         for wave in waves:
             columns += [(v, 2) for v in combine(wave)]
     basis = np.stack([c for c, _ in columns], axis=1)
-    return basis, np.array([cls for _, cls in columns])
+    classes = np.array([cls for _, cls in columns])
+    basis.flags.writeable = classes.flags.writeable = False
+    return basis, classes
 
 
 def _clusters(frequencies):
