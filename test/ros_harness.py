@@ -1,0 +1,135 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+Run modal_node as ``ros2 run`` does, and talk to it as ``ros2 param`` does.
+
+The node is started through the launcher installed at
+``<prefix>/lib/planet_gear_ros/modal_node``; the test side is an rclpy node
+with an :class:`AsyncParameterClient` (the calls ``ros2 param set`` makes)
+and transient-local subscriptions. Every wait has a deadline; nothing
+synchronises by sleeping.
+"""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Float64MultiArray
+
+LAUNCHER = Path(sys.prefix) / 'lib' / 'planet_gear_ros' / 'modal_node'
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / 'config' / 'gearbox.yaml'
+DISCOVERY_TIMEOUT_S = 15.0
+# Transient local to get the latched spectrum, and a deep history so that no
+# message is dropped between two spins of the probe: tests count them.
+LATCHED = QoSProfile(depth=100000, history=HistoryPolicy.KEEP_LAST,
+                     reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class NodeProcess:
+    """modal_node in its own process, output captured to files."""
+
+    def __init__(self, tmp_path, *ros_args, params_file=CONFIG):
+        assert LAUNCHER.is_file() and os.access(LAUNCHER, os.X_OK), \
+            f'{LAUNCHER} missing: install the package first (make test does)'
+        self.stdout_path = tmp_path / 'node.out'
+        self.stderr_path = tmp_path / 'node.err'
+        args = [str(LAUNCHER), '--ros-args']
+        if params_file is not None:
+            args += ['--params-file', str(params_file)]
+        args += list(ros_args)
+        env = dict(os.environ, PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0')
+        with open(self.stdout_path, 'wb') as out, open(self.stderr_path, 'wb') as err:
+            self.process = subprocess.Popen(args, stdout=out, stderr=err, env=env)
+
+    def output(self):
+        """Everything the node printed so far (stdout and stderr)."""
+        return self.stdout_path.read_text() + self.stderr_path.read_text()
+
+    def wait_for_output(self, text, timeout_s=DISCOVERY_TIMEOUT_S):
+        """Wait until ``text`` appears in the node's output."""
+        deadline = time.monotonic() + timeout_s
+        while text not in self.output():
+            assert self.process.poll() is None, f'node exited:\n{self.output()}'
+            assert time.monotonic() < deadline, f'no {text!r} in:\n{self.output()}'
+            time.sleep(0.02)
+
+    def stop(self, signum=signal.SIGINT, timeout_s=30.0):
+        """Send ``signum`` and return the exit status."""
+        if self.process.poll() is None:
+            self.process.send_signal(signum)
+        try:
+            return self.process.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            raise
+
+    def wait(self, timeout_s=30.0):
+        """Wait for the process to end by itself; return its exit status."""
+        return self.process.wait(timeout=timeout_s)
+
+
+class Probe:
+    """Test-side node: parameter client and latched subscribers."""
+
+    def __init__(self, target='modal_node', namespace=''):
+        self.node = Node('modal_node_probe')
+        prefix = f'{namespace}/' if namespace else ''
+        self.client = AsyncParameterClient(self.node, f'{prefix}{target}')
+        self.frequencies = []
+        self.modes = []
+        self.node.create_subscription(Float64MultiArray, f'{prefix}eigenfrequencies',
+                                      self.frequencies.append, LATCHED)
+        self.node.create_subscription(Float64MultiArray, f'{prefix}mode_shapes',
+                                      self.modes.append, LATCHED)
+
+    def close(self):
+        """Destroy the probe node."""
+        self.node.destroy_node()
+
+    def spin_until(self, predicate, timeout_s=DISCOVERY_TIMEOUT_S, what='condition'):
+        """Spin until ``predicate()`` holds; fail after ``timeout_s``."""
+        deadline = time.monotonic() + timeout_s
+        while not predicate():
+            assert time.monotonic() < deadline, f'timed out waiting for {what}'
+            rclpy.spin_once(self.node, timeout_sec=0.05)
+
+    def call(self, future, timeout_s=DISCOVERY_TIMEOUT_S):
+        """Spin until ``future`` is done and return its result."""
+        self.spin_until(future.done, timeout_s, 'a service response')
+        return future.result()
+
+    def wait_for_services(self):
+        """Wait for the node's parameter services (discovery)."""
+        assert self.client.wait_for_services(timeout_sec=DISCOVERY_TIMEOUT_S)
+
+    def set(self, **values):
+        """Set parameters one request (``ros2 param set``); return the results."""
+        params = [Parameter(name, value=value) for name, value in values.items()]
+        return self.call(self.client.set_parameters(params)).results
+
+    def set_atomically(self, **values):
+        """Set parameters in one atomic request; return the single result."""
+        params = [Parameter(name, value=value) for name, value in values.items()]
+        return self.call(self.client.set_parameters_atomically(params)).result
+
+    def get(self, *names):
+        """Return the node's current values of ``names``."""
+        response = self.call(self.client.get_parameters(list(names)))
+        return [rclpy.parameter.parameter_value_to_python(v) for v in response.values]
+
+    def next_frequencies(self, count_before, timeout_s=DISCOVERY_TIMEOUT_S):
+        """Wait for message number ``count_before + 1``; return it as an array."""
+        self.spin_until(lambda: len(self.frequencies) > count_before, timeout_s,
+                        'an eigenfrequencies message')
+        return np.asarray(self.frequencies[count_before].data)

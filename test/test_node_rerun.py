@@ -1,0 +1,127 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""modal_node with its Rerun sinks: recordings, failing sinks, shutdown."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from planet_gear_ros.core import Parameters, spectrum
+from ros_harness import DISCOVERY_TIMEOUT_S, NodeProcess, Probe  # noqa: I100
+from rrd_reader import entity_paths, read_rows, tensor_values  # noqa: I100
+
+pytestmark = pytest.mark.usefixtures('ros')
+RERUN = os.path.join(os.path.dirname(sys.executable), 'rerun')
+
+
+def _verify(path):
+    return subprocess.run([RERUN, 'rrd', 'verify', str(path)], capture_output=True, text=True,
+                          timeout=120)
+
+
+def _spectra_by_revision(path):
+    rows = read_rows(path, 'spectrum', 'BarChart:values', timeline='revision')
+    return {int(revision): tensor_values(value) for revision, value in rows}
+
+
+@pytest.fixture
+def probe():
+    client = Probe()
+    yield client
+    client.close()
+
+
+def test_recording_holds_every_revision(tmp_path, probe):
+    recording = tmp_path / 'modal_node.rrd'
+    node = NodeProcess(tmp_path, '-p', f'rerun_recording_path:={recording}')
+    try:
+        probe.wait_for_services()
+        probe.next_frequencies(0)
+        assert probe.set(pin_stiffness=6.0e9)[0].successful
+        probe.next_frequencies(1)
+        node.wait_for_output('revision 1: spectrum')
+    finally:
+        assert node.stop() == 0
+    assert 'Traceback' not in node.output()
+    assert _verify(recording).returncode == 0, _verify(recording).stderr
+    spectra = _spectra_by_revision(recording)
+    assert sorted(spectra) == [0, 1]
+    np.testing.assert_allclose(spectra[0], spectrum(Parameters()).frequencies_hz, rtol=1e-12)
+    np.testing.assert_allclose(spectra[1], spectrum(Parameters(pin_stiffness=6e9))
+                               .frequencies_hz, rtol=1e-12)
+    assert not np.allclose(spectra[0], spectra[1])
+    paths = entity_paths(recording)
+    assert {'/spectrum', '/parameters', '/response/modal', '/response/dof',
+            '/gearbox/ring', '/gearbox/sun'} <= paths
+
+
+def test_no_viewer_behind_url_never_blocks_ros(tmp_path, probe):
+    node = NodeProcess(tmp_path, '-p', 'rerun_url:=rerun+http://127.0.0.1:9/proxy')
+    try:
+        probe.wait_for_services()
+        probe.next_frequencies(0)
+        for i in range(5):
+            assert probe.set(pin_stiffness=5.1e9 + i * 1e7)[0].successful
+            # Each answer and message comes while the worker waits on the dead url.
+            probe.next_frequencies(1 + i, timeout_s=2.0)
+        assert probe.get('rerun_url') == ['rerun+http://127.0.0.1:9/proxy']
+        node.wait_for_output('rerun_url', timeout_s=DISCOVERY_TIMEOUT_S + 20)
+    finally:
+        assert node.stop(signal.SIGTERM, timeout_s=60) == 0
+    output = node.output()
+    assert 'Traceback' not in output
+    assert output.count('rerun_url') >= 1
+
+
+def test_bad_recording_paths_warn_once_and_a_later_path_works(tmp_path, probe):
+    missing = tmp_path / 'missing' / 'x.rrd'
+    node = NodeProcess(tmp_path, '-p', f'rerun_recording_path:={missing}')
+    good = tmp_path / 'good.rrd'
+    try:
+        probe.wait_for_services()
+        probe.next_frequencies(0)
+        node.wait_for_output('rerun_recording_path')
+        assert probe.set(pin_stiffness=6.0e9)[0].successful
+        probe.next_frequencies(1)
+        assert probe.set(rerun_recording_path='/dev/full')[0].successful
+        probe.next_frequencies(2)
+        node.wait_for_output('/dev/full')
+        assert probe.set(rerun_recording_path=str(good))[0].successful
+        probe.next_frequencies(3)
+        assert probe.set(sun_mass=26.0)[0].successful
+        probe.next_frequencies(4)
+        node.wait_for_output('revision 4: spectrum')
+    finally:
+        assert node.stop() == 0
+    output = node.output()
+    assert 'Traceback' not in output
+    warnings = [line for line in output.splitlines()
+                if 'WARN' in line and 'rerun_recording_path' in line]
+    assert len([w for w in warnings if str(missing) in w]) == 1, output
+    assert len([w for w in warnings if '/dev/full' in w]) == 1, output
+    assert not missing.exists()
+    assert _verify(good).returncode == 0
+    assert sorted(_spectra_by_revision(good)) == [3, 4]
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_shutdown_during_a_long_stream_finalises_the_recording(tmp_path, signum):
+    recording = tmp_path / 'long.rrd'
+    node = NodeProcess(tmp_path, '-p', f'rerun_recording_path:={recording}',
+                       '-p', 'response_duration_s:=30.0')
+    node.wait_for_output('revision 0: spectrum')
+    # The 30 s response (3.5 M samples) is still streaming when the signal comes.
+    start = time.monotonic()
+    while not (recording.exists() and recording.stat().st_size > 1_000_000):
+        assert time.monotonic() - start < 60, 'recording does not grow'
+        time.sleep(0.05)
+    assert node.stop(signum, timeout_s=60) == 0
+    assert 'Traceback' not in node.output()
+    verified = _verify(recording)
+    assert verified.returncode == 0, verified.stderr
+    assert sorted(_spectra_by_revision(recording)) == [0]
