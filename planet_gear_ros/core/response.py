@@ -29,6 +29,7 @@ DECAY_TIMES = 5.0
 PERIODS_UNDAMPED = 20.0
 SAMPLES_PER_PERIOD = 20.0
 CHUNK_SAMPLES = 16384
+SUBNORMAL_GUARD = 1e-250
 
 
 @dataclasses.dataclass(frozen=True)
@@ -150,6 +151,24 @@ def sampling(spectrum, damping_ratio, sample_rate_hz=0.0, duration_s=0.0):
     return float(sample_rate_hz), max(int(round(duration_s * sample_rate_hz)), 1)
 
 
+def _powers(base, length):
+    """
+    Return base**n for n = 0 .. length - 1 (rows), one multiply per element.
+
+    Doubling (rows [k, 2k) = rows [0, k) * base**k) is about 5x cheaper than
+    a complex exp per element and accurate to ~log2(length) ulp.
+    """
+    powers = np.empty((length, base.size), dtype=complex)
+    powers[0] = 1.0
+    filled, factor = 1, base
+    while filled < length:
+        take = min(filled, length - filled)
+        np.multiply(powers[:take], factor, out=powers[filled:filled + take])
+        filled += take
+        factor = factor * factor
+    return powers
+
+
 def iter_response(spectrum, excitation, damping_ratio, sample_rate_hz, sample_count,
                   chunk_samples=CHUNK_SAMPLES):
     """
@@ -182,14 +201,20 @@ def iter_response(spectrum, excitation, damping_ratio, sample_rate_hz, sample_co
     rate = -decay + 1j * omega_d
     step = 1.0 / sample_rate_hz
     length = min(chunk_samples, sample_count)
-    phasor = np.exp(np.outer(np.arange(length) * step, rate))
+    phasor = _powers(np.exp(rate * step), length)
+    # Re(p c) = Re p Re c - Im p Im c, without a complex temporary per chunk.
+    phasor_re, phasor_im = np.ascontiguousarray(phasor.real), np.ascontiguousarray(phasor.imag)
     advance = np.exp(rate * length * step)
     start = 0
     while start < sample_count:
         size = min(length, sample_count - start)
-        modal = (phasor[:size] * coefficient).real
+        modal = phasor_re[:size] * coefficient.real
+        modal -= phasor_im[:size] * coefficient.imag
         yield ResponseChunk((start + np.arange(size)) * step, modal, modal @ spectrum.modes.T)
         coefficient = coefficient * advance
+        # Decayed modes would turn into subnormal numbers, whose arithmetic is
+        # ~100x slower; below 1e-250 (x a phasor ≥ 1e-58) they are zero.
+        coefficient[np.abs(coefficient) < SUBNORMAL_GUARD] = 0.0
         start += size
 
 
