@@ -10,7 +10,8 @@ one response of the given length through :class:`RerunOutput` to an
 drawing, chunk by chunk. Reported: simulated seconds per wall second
 (target ≥ 100x real time) and peak resident memory, for several durations
 (it must not grow with the duration). For comparison in the same run:
-the response generation alone (``iter_response``, no Rerun).
+the response generation alone (``iter_response``, no Rerun). The import
+of rerun is done before the clock starts.
 """
 
 import json
@@ -29,6 +30,8 @@ from planet_gear_ros.rerun_sink import EXCITATION, RerunOutput
 duration, path = float(sys.argv[1]), sys.argv[2]
 p = Parameters(response_duration_s=duration, rerun_recording_path=path)
 result = spectrum(p)
+if path != '-':
+    import rerun  # noqa: F401 - its ~0.5 s import is benchmark 5's business
 start = time.perf_counter()
 if path == '-':
     rate, count = sampling(result, p.modal_damping_ratio, 0.0, duration)
