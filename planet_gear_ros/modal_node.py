@@ -254,9 +254,12 @@ class ModalNode(Node):
         self._rerun.submit(self.revision, self.parameters, self.spectrum)
 
     def destroy_node(self):
-        """Finalise the Rerun recordings, then destroy the node."""
+        """Destroy the node, then finalise the Rerun recordings."""
+        # After a signal the context is gone; destroying first detaches the
+        # logger from /rosout, so the closing messages go to the console only.
+        destroyed = super().destroy_node()
         self._rerun.close()
-        return super().destroy_node()
+        return destroyed
 
 
 def main(args=None):
