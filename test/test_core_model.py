@@ -5,8 +5,8 @@
 import numpy as np
 import pytest
 
-from planet_gear_ros.core import (Parameters, build_model, dof_labels, planet_wing_radial,
-                                  radial_mesh_stiffness, spectrum)
+from planet_gear_ros.core import (build_model, dof_labels, geometry_warnings, Parameters,
+                                  planet_wing_radial, radial_mesh_stiffness, spectrum)
 from planet_gear_ros.core.model import mesh_radial_stiffnesses
 
 TABLE_1_HZ = [0, 856, 856, 1225, 1779, 1779, 1779, 1779, 2415, 2673, 2673, 2869, 2947,
@@ -148,3 +148,13 @@ def test_radial_stiffness_effect_is_small_at_default():
     without = spectrum(Parameters(radial_mesh_stiffness=0.0)).frequencies_hz
     assert np.max(np.abs(with_kr - without)) < 0.05
     assert np.max(np.abs(with_kr - without)) > 1e-4
+
+
+def test_geometry_warnings_name_the_inconsistency():
+    assert geometry_warnings(Parameters()) == []
+    ring = geometry_warnings(Parameters(ring_radius=0.31))
+    assert len(ring) == 1 and 'ring_radius 0.31 m differs' in ring[0]
+    crowded = geometry_warnings(Parameters(planet_count=5))
+    assert len(crowded) == 1 and 'overlap' in crowded[0]
+    # The model itself stays valid: one radius can be tuned at a time.
+    assert spectrum(Parameters(ring_radius=0.31)).frequencies_hz[-1] > 0

@@ -222,3 +222,12 @@ def test_bad_startup_params_file_exits_with_one_clear_line(tmp_path, content, fr
     assert len(lines) == 1, output
     assert fragment in lines[0]
     assert 'bad.yaml' in lines[0]
+
+
+def test_inconsistent_geometry_is_accepted_with_a_warning(node, probe):
+    probe.wait_for_services()
+    probe.next_frequencies(0)
+    assert probe.set(ring_radius=0.31)[0].successful
+    np.testing.assert_allclose(probe.next_frequencies(1), _expected(ring_radius=0.31),
+                               rtol=1e-12, atol=1e-9)
+    node.wait_for_output('ring_radius 0.31 m differs from sun_radius + 2 x planet_radius')
