@@ -56,7 +56,7 @@ def test_dof_order_follows_equation_5():
 
 def test_planet_1_rows_match_equation_8():
     """Planet 1 (at 90°) is where the printed eq. (7)/(8) are consistent."""
-    p = Parameters()
+    p = Parameters(ring_mesh_stiffness=3.0e9, sun_mesh_stiffness=5.0e9)
     k = build_model(p).stiffness
     k1, k2, kr, kc = (p.ring_mesh_stiffness, p.sun_mesh_stiffness,
                       p.radial_mesh_stiffness, p.pin_stiffness)
@@ -120,6 +120,23 @@ def test_planet_wing_radial_matches_its_2x2_solution():
     from scipy.linalg import eigh
     np.testing.assert_allclose(eigh(stiffness, mass, eigvals_only=True), roots, rtol=1e-12)
     assert stiffness[1, 1] == kc + 2 * kr
+
+
+def test_planet_wing_is_the_radial_block_of_a_one_planet_gearbox():
+    """Eq. (3) is the full model with one planet and no tangential meshes."""
+    p = Parameters(planet_count=1, ring_mesh_stiffness=0.0, sun_mesh_stiffness=0.0,
+                   sun_support_stiffness=2.0e8)
+    model = build_model(p)
+    labels = model.dof_labels
+    radial = [labels.index('y3'), labels.index('y2_1')]
+    mass, stiffness = planet_wing_radial(p.planet_mass, p.sun_mass, p.radial_mesh_stiffness,
+                                         p.pin_stiffness, p.sun_support_stiffness)
+    np.testing.assert_allclose(model.stiffness[np.ix_(radial, radial)], stiffness, rtol=1e-12)
+    np.testing.assert_array_equal(model.mass_diagonal[radial], np.diag(mass))
+    # Planet 1 sits at 90°, so its radial direction y couples to nothing else.
+    others = [i for i in range(len(labels)) if i not in radial]
+    coupling = model.stiffness[np.ix_(radial, others)]
+    assert np.max(np.abs(coupling)) <= 1e-15 * np.max(np.abs(model.stiffness))
 
 
 def test_equation_2_against_hand_values():

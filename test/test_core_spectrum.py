@@ -90,13 +90,23 @@ def test_cluster_basis_does_not_depend_on_the_eigensolvers_choice():
                                    atol=1e-10)
 
 
-def test_permuting_planet_numbering_permutes_the_modes():
-    angles = [90.0, 0.0, -90.0, -180.0]
+@pytest.mark.parametrize('angles', [[90.0, 0.0, -90.0, -180.0], [90.0, 3.0, -87.0, 175.0]])
+def test_renumbering_the_planets_renumbers_the_modes(angles):
+    """Bases follow the planets, not their numbering (equal input, permuted)."""
     order = [2, 0, 3, 1]
-    a = spectrum(Parameters(planet_angles_deg=[90.0, 3.0, -87.0, 175.0]))
-    b = spectrum(Parameters(planet_angles_deg=[[90.0, 3.0, -87.0, 175.0][i] for i in order]))
-    np.testing.assert_allclose(a.frequencies_hz, b.frequencies_hz, rtol=1e-10)
-    assert angles  # equally spaced default is covered above
+    a = spectrum(Parameters(planet_angles_deg=angles))
+    b = spectrum(Parameters(planet_angles_deg=[angles[i] for i in order]))
+    np.testing.assert_allclose(b.frequencies_hz, a.frequencies_hz, rtol=1e-10, atol=1e-9)
+    assert b.classes == a.classes
+    rows = [0] + [1 + 3 * planet + axis for planet in order for axis in range(3)] + [13, 14, 15]
+    np.testing.assert_allclose(b.modes, a.modes[rows], atol=1e-9)
+
+
+def test_nearly_symmetric_pairs_are_separate_exact_modes():
+    """A planet moved by 1e-4° splits the doubles by far more than rounding."""
+    params = Parameters(planet_angles_deg=[90.0, 1e-4, -90.0, 180.0])
+    result = _check_modes(params)
+    assert [c.multiplicity for c in result.clusters].count(2) == 0
 
 
 def test_multiple_eigenvalue_modes_are_symmetry_adapted():

@@ -178,6 +178,9 @@ def test_params_file_loaded_at_runtime_publishes_once(node, probe, tmp_path):
     assert response.result.successful, response.result.reason
     np.testing.assert_allclose(probe.next_frequencies(1), _expected(pin_stiffness=6.0e9),
                                rtol=1e-12, atol=1e-9)
+    assert probe.set(sun_mass=26.0)[0].successful
+    probe.next_frequencies(2)
+    assert len(probe.frequencies) == 3
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])

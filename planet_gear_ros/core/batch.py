@@ -38,7 +38,8 @@ import numpy as np
 
 from planet_gear_ros.core.model import build_model, mesh_radial_stiffnesses
 from planet_gear_ros.core.parameters import ParameterError, Parameters, SPECS
-from planet_gear_ros.core.spectrum import _clusters, CLASSES, solve, ZERO_TOLERANCE
+from planet_gear_ros.core.spectrum import (_clusters, CLASSES, mass_weighted_stiffness, solve,
+                                           zero_threshold)
 
 TWO_PI = 2 * np.pi
 #: Parameters that :func:`sweep` accepts as columns: every gearbox parameter
@@ -194,10 +195,7 @@ def _deflate(rotation, rigid):
 
 def _general_eigenvalues(p):
     """Return ω² of the full mass-weighted K̃ (any spacing), ascending, unclamped."""
-    model = build_model(p)
-    scale = 1.0 / np.sqrt(model.mass_diagonal)
-    weighted = model.stiffness * scale[:, None] * scale[None, :]
-    return np.linalg.eigvalsh(0.5 * (weighted + weighted.T))
+    return np.linalg.eigvalsh(mass_weighted_stiffness(build_model(p)))
 
 
 def frequencies(parameters):
@@ -243,7 +241,7 @@ def frequencies(parameters):
         lower = det / upper if upper > 0.0 else 0.0
         k0, k1 = stacked.tolist()
         values = np.array(sorted([0.0] + k0 + k1 + k1 + [radial, upper, lower] * (count - 3)))
-    threshold = ZERO_TOLERANCE * max(-values[0], values[-1])
+    threshold = zero_threshold(values[0], values[-1])
     if values[0] < -threshold:
         return solve(build_model(p)).frequencies_hz
     values[np.abs(values) <= threshold] = 0.0
@@ -570,7 +568,7 @@ def sweep(values, base=None, *, classes=False, strict=False):
                     stable[rows])
     for row in np.flatnonzero(general & valid):
         ev = _general_eigenvalues(_row_parameters(base, arrays, row))
-        threshold = ZERO_TOLERANCE * max(-ev[0], ev[-1])
+        threshold = zero_threshold(ev[0], ev[-1])
         stable[row] = ev[0] >= -threshold
         ev[np.abs(ev) <= threshold] = 0.0
         eigenvalues[row, :len(ev)] = ev
@@ -596,7 +594,7 @@ def _solve_rows(c, dof, valid, width, eigenvalues, f, labels, stable):
         values.sort(axis=1)
     low = values[:, 0]
     high = values[np.arange(size), np.minimum(dof, width) - 1]
-    threshold = ZERO_TOLERANCE * np.maximum(-low, high)
+    threshold = zero_threshold(low, high)
     stable[...] = valid & (low >= -threshold)
     values[np.abs(values) <= threshold[:, None]] = 0.0
     values[~valid] = np.nan

@@ -13,7 +13,13 @@ Tolerances (relative, documented in the README):
   mode, reported as exactly 0 Hz; one below -ZERO_TOLERANCE · max|ω²| makes
   the configuration unstable (:class:`UnstableError`);
 * frequencies f_a ≤ f_b belong to one cluster (a multiple eigenvalue) when
-  f_b - f_a ≤ CLUSTER_TOLERANCE · f_b + ZERO_TOLERANCE · f_max.
+  f_b - f_a ≤ CLUSTER_TOLERANCE · f_b + ZERO_TOLERANCE · f_max. Symmetry
+  makes multiple eigenvalues equal to rounding (~1e-14); the accidental
+  four-fold 1779 Hz of Table 1 is equal to 4e-11. Pairs that symmetry does
+  not force (a planet moved by 1e-4° splits a double by ~5e-7) stay apart,
+  with their own exact modes. Each cluster member keeps its own computed
+  eigenvalue, so a cluster basis vector matches it to the cluster's spread
+  (≤ 1e-9 relative per neighbour).
 
 Every cluster, single modes included, gets a basis that does not depend on
 LAPACK's arbitrary choice: the cluster's eigenprojector (which is unique) is
@@ -31,7 +37,7 @@ import numpy as np
 from planet_gear_ros.core.model import build_model
 
 ZERO_TOLERANCE = 1e-10
-CLUSTER_TOLERANCE = 1e-6
+CLUSTER_TOLERANCE = 1e-9
 PURE_CLASS_FRACTION = 0.99
 CLASSES = ('rotational', 'translational', 'planet')
 
@@ -188,7 +194,10 @@ def _symmetry_basis(angles):
     local[rows, 1, planet] = -np.cos(psi)
     local[rows, 1, planet + 1] = np.sin(psi)
     local[rows, 2, planet + 2] = 1.0
-    theta = 2 * np.pi * np.arange(count) / count
+    # Fourier phase of each planet from its position, so that the basis
+    # follows the planets however they are numbered (π/2 - ψ_i = 2π(i-1)/N
+    # for the default numbering).
+    theta = np.pi / 2 - psi
 
     def combine(weights):
         return np.tensordot(weights / np.linalg.norm(weights), local, axes=(0, 0))
@@ -224,6 +233,23 @@ def _symmetry_basis(angles):
     classes = np.array([cls for _, cls in columns])
     basis.flags.writeable = classes.flags.writeable = False
     return basis, classes
+
+
+def mass_weighted_stiffness(model):
+    """Return K̃ = M^-½ K M^-½ (symmetric); its eigenvalues are ω² in (rad/s)²."""
+    scale = 1.0 / np.sqrt(model.mass_diagonal)
+    weighted = model.stiffness * scale[:, None] * scale[None, :]
+    return 0.5 * (weighted + weighted.T)
+
+
+def zero_threshold(lowest, highest):
+    """
+    Return ZERO_TOLERANCE · max|ω²| from the extreme eigenvalues.
+
+    Eigenvalues within ± the threshold are rigid modes (0 Hz); below
+    -threshold the configuration is unstable. Works on arrays of rows.
+    """
+    return ZERO_TOLERANCE * np.maximum(-lowest, highest)
 
 
 def _clusters(frequencies):
@@ -280,27 +306,26 @@ def solve(model):
 
     """
     scale = 1.0 / np.sqrt(model.mass_diagonal)
-    weighted = model.stiffness * scale[:, None] * scale[None, :]
-    weighted = 0.5 * (weighted + weighted.T)
-    eigenvalues, vectors = np.linalg.eigh(weighted)
-    threshold = ZERO_TOLERANCE * np.max(np.abs(eigenvalues))
+    eigenvalues, vectors = np.linalg.eigh(mass_weighted_stiffness(model))
+    threshold = zero_threshold(eigenvalues[0], eigenvalues[-1])
     negative = eigenvalues < -threshold
     if negative.any():
         raise UnstableError(eigenvalues[negative], vectors[:, negative] * scale[:, None],
                             model.dof_labels)
     eigenvalues = np.where(eigenvalues <= threshold, 0.0, eigenvalues)
-    frequencies = np.sqrt(eigenvalues) / (2 * np.pi)
+    runs = _clusters(np.sqrt(eigenvalues) / (2 * np.pi))
     probes, probe_class = symmetry_basis(model)
     z_modes = np.empty_like(vectors)
-    for start, stop in _clusters(frequencies):
+    for start, stop in runs:
         z_modes[:, start:stop] = _cluster_basis(vectors[:, start:stop], probes)
+    frequencies = np.sqrt(eigenvalues) / (2 * np.pi)
     fractions = np.stack([np.sum((probes[:, probe_class == c].T @ z_modes) ** 2, axis=0)
                           for c in range(len(CLASSES))], axis=1)
     classes = tuple(CLASSES[c] if fractions[i, c] >= PURE_CLASS_FRACTION else 'mixed'
                     for i, c in enumerate(np.argmax(fractions, axis=1)))
     clusters = tuple(Cluster(start, stop - start, float(frequencies[start:stop].mean()),
                              classes[start:stop])
-                     for start, stop in _clusters(frequencies))
+                     for start, stop in runs)
     return Spectrum(frequencies, eigenvalues, z_modes * scale[:, None], clusters, classes,
                     fractions, model.dof_labels, model.mass_diagonal)
 
