@@ -20,6 +20,9 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- for launch/modal_node.launch.py -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <!-- rerun-sdk is on PyPI only (no rosdep key in rosdistro; a pip key would
        be named like python3-rerun-sdk-pip). Install it with pip:
        pip install rerun-sdk==0.41.0 -->
@@ -29,6 +32,7 @@
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-psutil</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

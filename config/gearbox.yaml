@@ -6,7 +6,7 @@
 # and 20 kg*m^2 reproduce the table (sqrt((kc + 2 kr)/m2)/2pi = 1779.4 Hz
 # and sqrt((k1 + k2 + kc)/m2)/2pi = 2869.2 Hz need m2 = 40 kg; a thin
 # 250 kg ring of radius 0.3 m has 22.5 kg*m^2, not 200).
-modal_node:
+/**:
   ros__parameters:
     # number of planets on the fixed carrier; symbol N; range [1, 32]
     planet_count: 4

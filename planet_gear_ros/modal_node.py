@@ -22,7 +22,8 @@ import sys
 
 from planet_gear_ros.core import (ParameterError, Parameters, SCHEMA, SPECS, UnstableError,
                                   geometry_warnings, load_ros_yaml, spectrum)
-from planet_gear_ros.core.parameters import coerce
+from planet_gear_ros.core.parameters import coerce, is_ros_node_parameter
+from planet_gear_ros.core.response import response_sampling
 from planet_gear_ros.rerun_sink import RerunOutput
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
@@ -40,12 +41,25 @@ LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
 ROS_TYPES = {'int': Parameter.Type.INTEGER, 'float': Parameter.Type.DOUBLE,
              'float_array': Parameter.Type.DOUBLE_ARRAY, 'str': Parameter.Type.STRING,
              'bool': Parameter.Type.BOOL}
-# Overrides every rclpy node accepts besides its own parameters.
-STANDARD_OVERRIDES = ('use_sim_time', 'start_type_description_service')
 
 
 class StartupError(Exception):
     """Parameters given at startup that the node cannot run with."""
+
+
+def solve_checked(parameters):
+    """
+    Return the spectrum of ``parameters``, its response settings checked too.
+
+    Raises
+    ------
+    ParameterError, UnstableError
+        As the core raises them.
+
+    """
+    result = spectrum(parameters)
+    response_sampling(parameters, result)
+    return result
 
 
 def descriptor(spec):
@@ -163,10 +177,14 @@ class ModalNode(Node):
         self._publish()
 
     def _declare(self):
-        overrides = getattr(self, '_parameter_overrides', {})
+        # rclpy has no public view of the merged --params-file/-p overrides;
+        # they are needed to reject unknown names and to convert types.
+        overrides = getattr(self, '_parameter_overrides', None)
+        if overrides is None:
+            raise StartupError('this rclpy does not expose the parameter overrides '
+                               '(Node._parameter_overrides); cannot check them')
         for name in overrides:
-            if name not in SPECS and name not in STANDARD_OVERRIDES \
-                    and not name.startswith('qos_overrides.'):
+            if name not in SPECS and not is_ros_node_parameter(name):
                 raise StartupError(f'{name}: is not a parameter of planet_gear_ros '
                                    f'(from {self._files})')
         values = {}
@@ -194,8 +212,8 @@ class ModalNode(Node):
 
     def _solve(self, parameters, what):
         try:
-            return spectrum(parameters)
-        except UnstableError as error:
+            return solve_checked(parameters)
+        except (ParameterError, UnstableError) as error:
             raise StartupError(f'{what} from {self._files}: {error}')
 
     def _convert(self, changes):
@@ -209,7 +227,7 @@ class ModalNode(Node):
                 continue
             try:
                 converted.append(to_ros(spec, from_ros(spec, parameter)))
-            except ParameterError as error:
+            except Exception as error:  # noqa: B902 - any bad value is a rejection
                 # rclpy rejects a wrong type without naming the parameter;
                 # pass the current value through and reject it in _validate.
                 self._bad_values[parameter.name] = str(error)
@@ -226,12 +244,15 @@ class ModalNode(Node):
         try:
             candidate = self.parameters.replace(**{p.name: from_ros(SPECS[p.name], p)
                                                    for p in changes if p.name in SPECS})
-            result = spectrum(candidate)
+            result = solve_checked(candidate)
         except ParameterError as error:
             return SetParametersResult(successful=False, reason=str(error))
         except UnstableError as error:
             return SetParametersResult(successful=False,
                                        reason=f'{", ".join(names)}: {error}')
+        except Exception as error:  # noqa: B902 - an exception here would kill the node
+            return SetParametersResult(successful=False, reason=f'{", ".join(names)}: '
+                                       f'internal error {type(error).__name__}: {error}')
         self._candidate = candidate, result
         return SetParametersResult(successful=True)
 
@@ -241,6 +262,13 @@ class ModalNode(Node):
         self._changed.trigger()
 
     def _publish(self):
+        try:
+            self._publish_current()
+        except Exception as error:  # noqa: B902 - an exception here would kill the node
+            self.get_logger().error(f'publishing revision {self.revision} failed: '
+                                    f'{type(error).__name__}: {error}')
+
+    def _publish_current(self):
         if self.publications:
             self.revision += 1
         for warning in geometry_warnings(self.parameters):

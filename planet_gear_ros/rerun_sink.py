@@ -128,7 +128,7 @@ import weakref
 import numpy as np
 
 from planet_gear_ros.core.parameters import ParameterError, SCHEMA
-from planet_gear_ros.core.response import Excitation, iter_response, sampling
+from planet_gear_ros.core.response import Excitation, iter_response, response_sampling
 from planet_gear_ros.core.spectrum import spectrum as solve_spectrum
 
 APPLICATION_ID = 'planet_gear_ros'
@@ -398,8 +398,7 @@ def _revision_steps(rr, revision, parameters, spectrum):
     flush, or stop.
     """
     zeta = parameters.modal_damping_ratio
-    rate, count = sampling(spectrum, zeta, parameters.response_sample_rate_hz,
-                           parameters.response_duration_s)
+    rate, count = response_sampling(parameters, spectrum)
     chunks = iter_response(spectrum, EXCITATION, zeta, rate, count)
     first = next(chunks)
     geometry = _Geometry(parameters, spectrum, first)
@@ -538,18 +537,20 @@ def _failure_message(kind, setting, reason):
     if kind == 'url':
         return (f'{name}: cannot stream to {setting}: {reason}; streaming disabled until '
                 f'{name} changes')
-    return f'{name}: viewer failed: {reason}; disabled until {name} is set again'
+    return (f'{name}: viewer failed: {reason}; disabled until {name} is set to false and '
+            'back to true')
 
 
 class _Sink:
     """One RecordingStream and what it streams to."""
 
-    def __init__(self, kind, setting, stream, viewer=None):
+    def __init__(self, kind, setting, stream, viewer=None, viewer_log=None):
         self.kind = kind
         self.parameter = dict(_SETTINGS)[kind]
         self.setting = setting
         self.stream = stream
         self.viewer = viewer
+        self.viewer_log = viewer_log
 
 
 class _SinkError(Exception):
@@ -772,6 +773,9 @@ class RerunOutput:
 
     def _fail(self, sink, kind, reason):
         """Drop ``sink`` after a failure, quarantining its stream."""
+        if sink.viewer is not None and sink.viewer.poll() is not None:
+            # A viewer without a display may exit only after it was connected.
+            reason = _viewer_exit_reason(sink.viewer, sink.viewer_log)
         self._sinks.pop(sink.kind, None)
         _quarantine(sink.stream)
         _kill_group(sink.viewer)
@@ -865,7 +869,7 @@ class RerunOutput:
         rr = _rerun()
         stream = _new_stream(rr, self._recording_id)
         name = dict(_SETTINGS)[kind]
-        viewer = None
+        viewer = viewer_log = None
         try:
             if kind == 'file':
                 stream.save(setting, default_blueprint=_blueprint())
@@ -886,7 +890,7 @@ class RerunOutput:
             self._report(f'{kind}_open', _failure_message(kind, setting, reason),
                          key=(name, setting, 'open'))
             return
-        self._sinks[kind] = _Sink(kind, setting, stream, viewer)
+        self._sinks[kind] = _Sink(kind, setting, stream, viewer, viewer_log)
         self._info(f'{name}: {"writing" if kind == "file" else "streaming to"} '
                    f'{setting if kind != "spawn" else "a viewer"}')
 

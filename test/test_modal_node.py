@@ -234,3 +234,17 @@ def test_inconsistent_geometry_is_accepted_with_a_warning(node, probe):
     np.testing.assert_allclose(probe.next_frequencies(1), _expected(ring_radius=0.31),
                                rtol=1e-12, atol=1e-9)
     node.wait_for_output('ring_radius 0.31 m differs from sun_radius + 2 x planet_radius')
+
+
+def test_wildcard_params_file_applies_in_a_namespace(tmp_path):
+    params = tmp_path / 'rig.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    pin_stiffness: 6.0e9\n'
+                      '    use_sim_time: false\n')
+    process = NodeProcess(tmp_path, '-r', '__ns:=/rig2', params_file=params)
+    probe = Probe(namespace='/rig2')
+    try:
+        np.testing.assert_allclose(probe.next_frequencies(0), _expected(pin_stiffness=6.0e9),
+                                   rtol=1e-12, atol=1e-9)
+    finally:
+        probe.close()
+        assert process.stop() == 0

@@ -67,15 +67,17 @@ def test_no_viewer_behind_url_never_blocks_ros(tmp_path, probe):
         probe.next_frequencies(0)
         for i in range(5):
             assert probe.set(pin_stiffness=5.1e9 + i * 1e7)[0].successful
-            # Each answer and message comes while the worker waits on the dead url.
-            probe.next_frequencies(1 + i, timeout_s=2.0)
+            probe.next_frequencies(1 + i)
         assert probe.get('rerun_url') == ['rerun+http://127.0.0.1:9/proxy']
-        node.wait_for_output('rerun_url', timeout_s=DISCOVERY_TIMEOUT_S + 20)
+        node.wait_for_output('rerun_url: cannot stream', timeout_s=DISCOVERY_TIMEOUT_S + 20)
     finally:
         assert node.stop(signal.SIGTERM, timeout_s=60) == 0
     output = node.output()
     assert 'Traceback' not in output
-    assert output.count('rerun_url') >= 1
+    # Rerun gives up on the url only after ~6 s of connecting; every request
+    # was answered and published before that, so ROS never waited for it.
+    assert output.index('revision 5: spectrum') < output.index('rerun_url: cannot stream')
+    assert output.count('rerun_url: cannot stream') == 1
 
 
 def test_bad_recording_paths_warn_once_and_a_later_path_works(tmp_path, probe):

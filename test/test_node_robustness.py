@@ -12,6 +12,7 @@ import pytest
 from rclpy.parameter import Parameter
 
 from planet_gear_ros.core import ParameterError, Parameters, SCHEMA, spectrum, UnstableError
+from planet_gear_ros.core.response import response_sampling
 from ros_harness import NodeProcess, Probe  # noqa: I100
 from test_core_properties import _value  # noqa: I100
 
@@ -45,7 +46,9 @@ def _ros_parameter(name, value):
 def _core_outcome(parameters, name, value):
     try:
         candidate = parameters.replace(**{name: value})
-        return candidate, spectrum(candidate)
+        result = spectrum(candidate)
+        response_sampling(candidate, result)
+        return candidate, result
     except (ParameterError, UnstableError):
         return None, None
 

@@ -91,74 +91,76 @@ class ParameterSpec:
         return '; '.join(parts)
 
 
-def _spec(name, kind, default, unit, symbol, low, high, group, description):
-    return ParameterSpec(name, kind, default, unit, symbol, low, high, group,
-                         description)
-
-
 # Bounds are wide engineering limits: they reject nonsense (negative masses,
 # 1e300 N/m) while leaving every real gearbox, and its sweeps, inside.
 SCHEMA = (
-    _spec('planet_count', 'int', 4, '', 'N', 1, 32, 'gearbox',
-          'number of planets on the fixed carrier'),
-    _spec('planet_angles_deg', 'float_array', [], 'deg', 'psi_i', -360.0, 360.0,
-          'gearbox',
-          'angular position of each planet on the carrier circle, counter-'
-          'clockwise from the x axis; empty = equally spaced, planet 1 at 90 '
-          'deg, numbered clockwise as in the paper'),
-    _spec('ring_mesh_stiffness', 'float', 4.0e9, 'N/m', 'k1', 0.0, 1.0e13,
-          'gearbox', 'tangential ring-planet mesh stiffness'),
-    _spec('sun_mesh_stiffness', 'float', 4.0e9, 'N/m', 'k2', 0.0, 1.0e13,
-          'gearbox', 'tangential sun-planet mesh stiffness'),
-    _spec('radial_mesh_stiffness', 'float', -4.0e4, 'N/m', 'kr', -1.0e12, 1.0e12,
-          'gearbox',
-          'radial mesh stiffness of both meshes (negative, eq. 2); used when '
-          'mesh_force is 0'),
-    _spec('mesh_force', 'float', 0.0, 'N', 'F', 0.0, 1.0e9, 'gearbox',
-          'preload force in each mesh; > 0 derives the radial stiffness of '
-          'each mesh from eq. 2 instead of radial_mesh_stiffness'),
-    _spec('pressure_angle_deg', 'float', 20.0, 'deg', 'alpha', 1.0, 60.0,
-          'gearbox', 'pressure angle of both meshes, used with mesh_force'),
-    _spec('pin_stiffness', 'float', 5.0e9, 'N/m', 'kc', 0.0, 1.0e13, 'gearbox',
-          'stiffness of each flexible planet pin, both translations'),
-    _spec('sun_support_stiffness', 'float', 0.0, 'N/m', 'k3', 0.0, 1.0e13,
-          'gearbox', 'stiffness of the sun support, both translations; '
-          '0 = floating sun'),
-    _spec('ring_radius', 'float', 0.30, 'm', 'r1', 1.0e-4, 10.0, 'gearbox',
-          'pitch radius of the ring'),
-    _spec('planet_radius', 'float', 0.12, 'm', 'r2', 1.0e-4, 10.0, 'gearbox',
-          'pitch radius of a planet'),
-    _spec('sun_radius', 'float', 0.06, 'm', 'r3', 1.0e-4, 10.0, 'gearbox',
-          'pitch radius of the sun'),
-    _spec('planet_mass', 'float', 40.0, 'kg', 'm2', 1.0e-6, 1.0e6, 'gearbox',
-          'mass of a planet (paper prints 42 kg; 40 kg reproduces Table 1)'),
-    _spec('sun_mass', 'float', 25.0, 'kg', 'm3', 1.0e-6, 1.0e6, 'gearbox',
-          'mass of the sun'),
-    _spec('ring_inertia', 'float', 20.0, 'kg*m^2', 'Theta1', 1.0e-9, 1.0e6,
-          'gearbox', 'moment of inertia of the ring (paper prints 200 kg*m^2; '
-          '20 reproduces Table 1)'),
-    _spec('planet_inertia', 'float', 0.5, 'kg*m^2', 'Theta2', 1.0e-9, 1.0e6,
-          'gearbox', 'moment of inertia of a planet'),
-    _spec('sun_inertia', 'float', 0.05, 'kg*m^2', 'Theta3', 1.0e-9, 1.0e6,
-          'gearbox', 'moment of inertia of the sun'),
-    _spec('modal_damping_ratio', 'float', 0.02, '', 'zeta', 0.0, 0.99,
-          'response', 'modal damping ratio of every mode'),
-    _spec('response_sample_rate_hz', 'float', 0.0, 'Hz', 'f_s', 0.0, 1.0e7,
-          'response', 'sample rate of simulated responses; 0 = 20 x the '
-          'highest natural frequency'),
-    _spec('response_duration_s', 'float', 0.0, 's', 'T', 0.0, 3600.0,
-          'response', 'length of a simulated response; 0 = five decay times '
-          'of the lowest vibrating mode'),
-    _spec('rerun_recording_path', 'str', '', '', '', None, None, 'rerun',
-          'write a Rerun .rrd recording to this file; empty = none'),
-    _spec('rerun_url', 'str', '', '', '', None, None, 'rerun',
-          'stream to a running Rerun viewer at this gRPC url, e.g. '
-          'rerun+http://127.0.0.1:9876/proxy; empty = none'),
-    _spec('rerun_spawn', 'bool', False, '', '', None, None, 'rerun',
-          'start a local Rerun viewer and stream to it'),
+    ParameterSpec('planet_count', 'int', 4, '', 'N', 1, 32, 'gearbox',
+                  'number of planets on the fixed carrier'),
+    ParameterSpec('planet_angles_deg', 'float_array', [], 'deg', 'psi_i', -360.0, 360.0,
+                  'gearbox',
+                  'angular position of each planet on the carrier circle, counter-'
+                  'clockwise from the x axis; empty = equally spaced, planet 1 at 90 '
+                  'deg, numbered clockwise as in the paper'),
+    ParameterSpec('ring_mesh_stiffness', 'float', 4.0e9, 'N/m', 'k1', 0.0, 1.0e13,
+                  'gearbox', 'tangential ring-planet mesh stiffness'),
+    ParameterSpec('sun_mesh_stiffness', 'float', 4.0e9, 'N/m', 'k2', 0.0, 1.0e13,
+                  'gearbox', 'tangential sun-planet mesh stiffness'),
+    ParameterSpec('radial_mesh_stiffness', 'float', -4.0e4, 'N/m', 'kr', -1.0e12, 1.0e12,
+                  'gearbox',
+                  'radial mesh stiffness of both meshes (negative, eq. 2); used when '
+                  'mesh_force is 0'),
+    ParameterSpec('mesh_force', 'float', 0.0, 'N', 'F', 0.0, 1.0e9, 'gearbox',
+                  'preload force in each mesh; > 0 derives the radial stiffness of '
+                  'each mesh from eq. 2 instead of radial_mesh_stiffness'),
+    ParameterSpec('pressure_angle_deg', 'float', 20.0, 'deg', 'alpha', 1.0, 60.0,
+                  'gearbox', 'pressure angle of both meshes, used with mesh_force'),
+    ParameterSpec('pin_stiffness', 'float', 5.0e9, 'N/m', 'kc', 0.0, 1.0e13, 'gearbox',
+                  'stiffness of each flexible planet pin, both translations'),
+    ParameterSpec('sun_support_stiffness', 'float', 0.0, 'N/m', 'k3', 0.0, 1.0e13,
+                  'gearbox', 'stiffness of the sun support, both translations; '
+                  '0 = floating sun'),
+    ParameterSpec('ring_radius', 'float', 0.30, 'm', 'r1', 1.0e-4, 10.0, 'gearbox',
+                  'pitch radius of the ring'),
+    ParameterSpec('planet_radius', 'float', 0.12, 'm', 'r2', 1.0e-4, 10.0, 'gearbox',
+                  'pitch radius of a planet'),
+    ParameterSpec('sun_radius', 'float', 0.06, 'm', 'r3', 1.0e-4, 10.0, 'gearbox',
+                  'pitch radius of the sun'),
+    ParameterSpec('planet_mass', 'float', 40.0, 'kg', 'm2', 1.0e-6, 1.0e6, 'gearbox',
+                  'mass of a planet (paper prints 42 kg; 40 kg reproduces Table 1)'),
+    ParameterSpec('sun_mass', 'float', 25.0, 'kg', 'm3', 1.0e-6, 1.0e6, 'gearbox',
+                  'mass of the sun'),
+    ParameterSpec('ring_inertia', 'float', 20.0, 'kg*m^2', 'Theta1', 1.0e-9, 1.0e6,
+                  'gearbox', 'moment of inertia of the ring (paper prints 200 kg*m^2; '
+                  '20 reproduces Table 1)'),
+    ParameterSpec('planet_inertia', 'float', 0.5, 'kg*m^2', 'Theta2', 1.0e-9, 1.0e6,
+                  'gearbox', 'moment of inertia of a planet'),
+    ParameterSpec('sun_inertia', 'float', 0.05, 'kg*m^2', 'Theta3', 1.0e-9, 1.0e6,
+                  'gearbox', 'moment of inertia of the sun'),
+    ParameterSpec('modal_damping_ratio', 'float', 0.02, '', 'zeta', 0.0, 0.99,
+                  'response', 'modal damping ratio of every mode'),
+    ParameterSpec('response_sample_rate_hz', 'float', 0.0, 'Hz', 'f_s', 0.0, 1.0e7,
+                  'response', 'sample rate of simulated responses; 0 = 20 x the '
+                  'highest natural frequency'),
+    ParameterSpec('response_duration_s', 'float', 0.0, 's', 'T', 0.0, 3600.0,
+                  'response', 'length of a simulated response; 0 = five decay times '
+                  'of the lowest vibrating mode'),
+    ParameterSpec('rerun_recording_path', 'str', '', '', '', None, None, 'rerun',
+                  'write a Rerun .rrd recording to this file; empty = none'),
+    ParameterSpec('rerun_url', 'str', '', '', '', None, None, 'rerun',
+                  'stream to a running Rerun viewer at this gRPC url, e.g. '
+                  'rerun+http://127.0.0.1:9876/proxy; empty = none'),
+    ParameterSpec('rerun_spawn', 'bool', False, '', '', None, None, 'rerun',
+                  'start a local Rerun viewer and stream to it'),
 )
 
 SPECS = {spec.name: spec for spec in SCHEMA}
+# Parameters every rclpy node has besides its own; params files may set them.
+ROS_NODE_PARAMETERS = ('use_sim_time', 'start_type_description_service')
+
+
+def is_ros_node_parameter(name):
+    """Return True for a parameter every ROS node has (``use_sim_time``, QoS overrides)."""
+    return name in ROS_NODE_PARAMETERS or name.startswith('qos_overrides.')
 
 
 def _check_number(spec, value, integer):
@@ -280,7 +282,6 @@ Parameters = dataclasses.make_dataclass(
         'replace': _replace,
         'from_mapping': classmethod(_from_mapping),
         'angles_rad': property(_angles_rad),
-        'equally_spaced': property(lambda self: not self.planet_angles_deg),
         '__doc__': 'A validated, immutable parameter set: one attribute per '
                    'entry of SCHEMA (units there). Construct with keywords, '
                    'Parameters.from_mapping(dict) or p.replace(name=value); '
@@ -294,14 +295,16 @@ def load_ros_yaml(path, node_name='modal_node'):
     """
     Read the parameter overrides of ``node_name`` from a ROS params file.
 
-    Accepts the ``<node>: ros__parameters:`` layout, with ``/**`` or the
-    node name (with or without a leading slash) as the key.
+    Accepts the ``<node>: ros__parameters:`` layout; a section applies when
+    its key is ``/**`` or ends in the node name (``modal_node``,
+    ``/rig1/modal_node``, ``/**/modal_node``). Parameters every ROS node has
+    (``use_sim_time``, ``qos_overrides.*``) are skipped.
 
     Raises
     ------
     ParameterError
-        For unreadable YAML, a wrong layout or an unknown parameter name
-        (named as ``<file>``).
+        For unreadable YAML, a wrong layout (named as ``<file>``) or an
+        unknown parameter name.
 
     """
     try:
@@ -318,18 +321,22 @@ def load_ros_yaml(path, node_name='modal_node'):
         if not isinstance(section, dict) or not isinstance(section.get('ros__parameters'), dict):
             raise ParameterError(str(path), f'{key}: must contain a ros__parameters mapping')
         overrides.update(section['ros__parameters'])
-    for name in overrides:
-        if name not in SPECS:
+    for name in list(overrides):
+        if is_ros_node_parameter(name):
+            del overrides[name]
+        elif name not in SPECS:
             raise ParameterError(name, f'is not a parameter of planet_gear_ros (in {path})')
     return overrides
 
 
-def to_ros_yaml(parameters=None, node_name='modal_node'):
+def to_ros_yaml(parameters=None, node_key='/**'):
     """
     Render ``parameters`` (default: the defaults) as a ROS params file.
 
     Each value is preceded by a comment with its description, symbol, unit
-    and range, so the file documents itself.
+    and range, so the file documents itself. The section key ``/**`` applies
+    it to the node in any namespace and under any name (rcl matches a plain
+    ``modal_node:`` only to a node in the root namespace).
     """
     values = (parameters or Parameters()).as_dict()
     lines = [
@@ -341,7 +348,7 @@ def to_ros_yaml(parameters=None, node_name='modal_node'):
         '# and 20 kg*m^2 reproduce the table (sqrt((kc + 2 kr)/m2)/2pi = 1779.4 Hz',
         '# and sqrt((k1 + k2 + kc)/m2)/2pi = 2869.2 Hz need m2 = 40 kg; a thin',
         '# 250 kg ring of radius 0.3 m has 22.5 kg*m^2, not 200).',
-        f'{node_name}:',
+        f'{yaml.safe_dump(node_key).splitlines()[0]}:',
         '  ros__parameters:',
     ]
     for spec in SCHEMA:

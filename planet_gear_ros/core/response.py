@@ -29,7 +29,8 @@ DECAY_TIMES = 5.0
 PERIODS_UNDAMPED = 20.0
 SAMPLES_PER_PERIOD = 20.0
 CHUNK_SAMPLES = 16384
-SUBNORMAL_GUARD = 1e-250
+MAX_RESPONSE_SAMPLES = 20_000_000
+NEGLIGIBLE = 1e-100
 
 
 @dataclasses.dataclass(frozen=True)
@@ -138,6 +139,12 @@ def sampling(spectrum, damping_ratio, sample_rate_hz=0.0, duration_s=0.0):
     -------
     (sample_rate_hz, sample_count) : (float, int)
 
+    Raises
+    ------
+    ParameterError
+        Naming ``response_duration_s`` when the response would exceed
+        MAX_RESPONSE_SAMPLES (2e7) samples, or when nothing vibrates.
+
     """
     vibrating = spectrum.frequencies_hz[spectrum.frequencies_hz > 0]
     if not len(vibrating):
@@ -148,7 +155,19 @@ def sampling(spectrum, damping_ratio, sample_rate_hz=0.0, duration_s=0.0):
         lowest = 2 * np.pi * vibrating[0]
         duration_s = (DECAY_TIMES / (damping_ratio * lowest) if damping_ratio > 0
                       else PERIODS_UNDAMPED * 2 * np.pi / lowest)
-    return float(sample_rate_hz), max(int(round(duration_s * sample_rate_hz)), 1)
+    count = duration_s * sample_rate_hz
+    if count > MAX_RESPONSE_SAMPLES:
+        raise ParameterError(
+            'response_duration_s', f'gives {count:.3g} samples at {sample_rate_hz:.6g} Hz '
+            f'({duration_s:.4g} s), more than {MAX_RESPONSE_SAMPLES:.0e}: shorten '
+            'response_duration_s or lower response_sample_rate_hz')
+    return float(sample_rate_hz), max(int(round(count)), 1)
+
+
+def response_sampling(parameters, spectrum):
+    """Return :func:`sampling` of the response settings in ``parameters``."""
+    return sampling(spectrum, parameters.modal_damping_ratio,
+                    parameters.response_sample_rate_hz, parameters.response_duration_s)
 
 
 def _powers(base, length):
@@ -202,6 +221,10 @@ def iter_response(spectrum, excitation, damping_ratio, sample_rate_hz, sample_co
     step = 1.0 / sample_rate_hz
     length = min(chunk_samples, sample_count)
     phasor = _powers(np.exp(rate * step), length)
+    # Decayed terms would pass through subnormal numbers, whose arithmetic
+    # is ~100x slower: below NEGLIGIBLE (relative) they are zero.
+    phasor[np.abs(phasor) < NEGLIGIBLE] = 0.0
+    floor = NEGLIGIBLE * np.max(np.abs(coefficient), initial=0.0)
     # Re(p c) = Re p Re c - Im p Im c, without a complex temporary per chunk.
     phasor_re, phasor_im = np.ascontiguousarray(phasor.real), np.ascontiguousarray(phasor.imag)
     advance = np.exp(rate * length * step)
@@ -212,9 +235,7 @@ def iter_response(spectrum, excitation, damping_ratio, sample_rate_hz, sample_co
         modal -= phasor_im[:size] * coefficient.imag
         yield ResponseChunk((start + np.arange(size)) * step, modal, modal @ spectrum.modes.T)
         coefficient = coefficient * advance
-        # Decayed modes would turn into subnormal numbers, whose arithmetic is
-        # ~100x slower; below 1e-250 (x a phasor ≥ 1e-58) they are zero.
-        coefficient[np.abs(coefficient) < SUBNORMAL_GUARD] = 0.0
+        coefficient[np.abs(coefficient) < floor] = 0.0
         start += size
 
 
