@@ -233,10 +233,8 @@ def frequencies(parameters):
         d = _deflate(rotation, rigid)
         t = translation
         stacked = np.linalg.eigvalsh(np.array(
-            [[[d[0], d[1], d[2], 0.0], [d[1], d[3], d[4], 0.0],
-              [d[2], d[4], d[5], 0.0], [0.0, 0.0, 0.0, radial]],
-             [[t[0], t[1], t[2], t[3]], [t[1], t[4], t[5], t[6]],
-              [t[2], t[5], t[7], t[8]], [t[3], t[6], t[8], t[9]]]]))
+            [_symmetric((d[0], d[1], d[2], 0.0, d[3], d[4], 0.0, d[5], 0.0, radial)),
+             _symmetric(t)]))
         upper, det = tangential
         lower = det / upper if upper > 0.0 else 0.0
         k0, k1 = stacked.tolist()

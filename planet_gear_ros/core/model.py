@@ -110,11 +110,6 @@ class Model:
     angles_rad: np.ndarray
 
     @property
-    def mass(self):
-        """M as a dense diagonal matrix."""
-        return np.diag(self.mass_diagonal)
-
-    @property
     def planet_count(self):
         """Return the number of planets N."""
         return len(self.angles_rad)
