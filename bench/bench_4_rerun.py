@@ -25,8 +25,8 @@ import numpy as np
 CHILD = r'''
 import json, resource, sys, time
 from planet_gear_ros.core import Parameters, spectrum
-from planet_gear_ros.core.response import iter_response, sampling
-from planet_gear_ros.rerun_sink import EXCITATION, RerunOutput
+from planet_gear_ros.core.response import iter_response, response_plan
+from planet_gear_ros.rerun_sink import RerunOutput
 duration, path = float(sys.argv[1]), sys.argv[2]
 p = Parameters(response_duration_s=duration, rerun_recording_path=path)
 result = spectrum(p)
@@ -34,8 +34,8 @@ if path != '-':
     import rerun  # noqa: F401 - its ~0.5 s import is benchmark 5's business
 start = time.perf_counter()
 if path == '-':
-    rate, count = sampling(result, p.modal_damping_ratio, 0.0, duration)
-    for chunk in iter_response(result, EXCITATION, p.modal_damping_ratio, rate, count):
+    excitation, rate, count = response_plan(p, result)
+    for chunk in iter_response(result, excitation, p.modal_damping_ratio, rate, count):
         pass
 else:
     warnings = []

@@ -48,6 +48,8 @@
     response_sample_rate_hz: 0.0
     # length of a simulated response; 0 = five decay times of the lowest vibrating mode; symbol T; unit s; range [0, 3600]
     response_duration_s: 0.0
+    # what starts the simulated free vibration: all_modes (every vibrating mode displaced), mode K (only mode K, numbered as in the spectrum table, to watch one mode) or impulse DOF (unit velocity of one DOF, e.g. impulse y2_1)
+    response_excitation: all_modes
     # write a Rerun .rrd recording to this file; empty = none
     rerun_recording_path: ''
     # stream to a running Rerun viewer at this gRPC url, e.g. rerun+http://127.0.0.1:9876/proxy; empty = none

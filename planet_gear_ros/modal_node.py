@@ -23,7 +23,7 @@ import sys
 from planet_gear_ros.core import (ParameterError, Parameters, SCHEMA, SPECS, UnstableError,
                                   geometry_warnings, load_ros_yaml, spectrum)
 from planet_gear_ros.core.parameters import coerce, is_ros_node_parameter
-from planet_gear_ros.core.response import response_sampling
+from planet_gear_ros.core.response import response_plan
 from planet_gear_ros.rerun_sink import RerunOutput
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
@@ -58,7 +58,7 @@ def solve_checked(parameters):
 
     """
     result = spectrum(parameters)
-    response_sampling(parameters, result)
+    response_plan(parameters, result)
     return result
 
 

@@ -66,11 +66,12 @@ bytes per body and frame.
 
 Response
 --------
-Free vibration from :data:`EXCITATION`, η_j(0) = 1e-5 kg^½·m in every
-vibrating mode (rigid modes excluded), so every mode shows; physical
-amplitudes are micrometres and microradians. ζ =
-``modal_damping_ratio``; rate and length from
-:func:`~planet_gear_ros.core.response.sampling` of
+Free vibration as ``response_excitation`` says
+(:func:`~planet_gear_ros.core.response.excitation`): by default η_j(0) =
+1e-5 kg^½·m in every vibrating mode (rigid modes excluded), so every mode
+shows, with amplitudes of micrometres and microradians; ``mode K`` shows
+mode K alone, ``impulse DOF`` a struck body. ζ = ``modal_damping_ratio``;
+rate and length from :func:`~planet_gear_ros.core.response.sampling` of
 ``response_sample_rate_hz`` and ``response_duration_s``. It is generated and
 logged chunk by chunk (``iter_response``, 16384 samples per chunk), so memory
 is bounded whatever the duration, and each chunk is flushed before the next
@@ -128,11 +129,10 @@ import weakref
 import numpy as np
 
 from planet_gear_ros.core.parameters import ParameterError, SCHEMA
-from planet_gear_ros.core.response import Excitation, iter_response, response_sampling
+from planet_gear_ros.core.response import iter_response, response_plan
 from planet_gear_ros.core.spectrum import spectrum as solve_spectrum
 
 APPLICATION_ID = 'planet_gear_ros'
-EXCITATION = Excitation.all_modes(1e-5)
 FLUSH_TIMEOUT_S = 10.0
 SPAWN_TIMEOUT_S = 10.0
 TRANSLATION_FRACTION = 0.10
@@ -398,17 +398,17 @@ def _revision_steps(rr, revision, parameters, spectrum):
     flush, or stop.
     """
     zeta = parameters.modal_damping_ratio
-    rate, count = response_sampling(parameters, spectrum)
-    chunks = iter_response(spectrum, EXCITATION, zeta, rate, count)
+    excitation, rate, count = response_plan(parameters, spectrum)
+    chunks = iter_response(spectrum, excitation, zeta, rate, count)
     first = next(chunks)
     geometry = _Geometry(parameters, spectrum, first)
     stride = geometry.stride(rate)
     bodies = geometry.bodies()
     n = len(spectrum.frequencies_hz)
     notes = (
-        f'response: free vibration from eta_j(0) = {EXCITATION.amplitude:g} kg^0.5 m in '
-        f'every vibrating mode, zeta = {zeta:g}, {count} samples at {rate:.6g} Hz '
-        f'({count / rate:.6g} s)',
+        f'response: free vibration from response_excitation = '
+        f'{parameters.response_excitation}, zeta = {zeta:g}, {count} samples at '
+        f'{rate:.6g} Hz ({count / rate:.6g} s)',
         f'drawing: every {stride}. sample; translations x {geometry.translation_gain:.4g}, '
         f'rotations x {geometry.rotation_gain:.4g}',
     )

@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 
 from planet_gear_ros.core import (Excitation, ParameterError, Parameters, build_model,
                                   iter_response, sampling, simulate, spectrum)
-from planet_gear_ros.core.response import damping_matrix
+from planet_gear_ros.core.response import damping_matrix, excitation, response_plan
 
 
 @pytest.fixture(scope='module')
@@ -109,3 +109,33 @@ def test_bad_excitations_are_named(default):
         Excitation.impulse('y9').modal_initial_conditions(spec)
     with pytest.raises(ParameterError, match='mode index'):
         Excitation.mode(16).modal_initial_conditions(spec)
+
+
+@pytest.mark.parametrize('text, kind, target', [
+    ('all_modes', 'all_modes', None), ('mode 5', 'mode', 4), ('impulse y2_1', 'impulse', 'y2_1'),
+    ('  mode   16 ', 'mode', 15)])
+def test_response_excitation_settings(default, text, kind, target):
+    _, _, spec = default
+    chosen = excitation(text, spec)
+    assert (chosen.kind, chosen.target) == (kind, target)
+
+
+@pytest.mark.parametrize('text, rule', [
+    ('mode 1', 'rigid-body mode'), ('mode 17', 'from 1 to 16'), ('mode five', 'from 1 to 16'),
+    ('impulse y9', 'impulse DOF needs one of'), ('wiggle', 'must be all_modes'), ('', 'must be'),
+])
+def test_bad_response_excitation_is_named(default, text, rule):
+    _, _, spec = default
+    with pytest.raises(ParameterError, match=f'^response_excitation: .*{rule}'):
+        excitation(text, spec)
+
+
+def test_response_plan_follows_the_parameters(default):
+    params, _, spec = default
+    chosen, rate, count = response_plan(params.replace(response_excitation='mode 9',
+                                                       response_sample_rate_hz=50000.0,
+                                                       response_duration_s=0.01), spec)
+    assert (chosen.kind, chosen.target, rate, count) == ('mode', 8, 50000.0, 500)
+    with pytest.raises(ParameterError, match='^response_duration_s: gives 3.6e'):
+        response_plan(params.replace(response_duration_s=3000.0, response_sample_rate_hz=1.2e4),
+                      spec)

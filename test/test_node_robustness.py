@@ -12,7 +12,7 @@ import pytest
 from rclpy.parameter import Parameter
 
 from planet_gear_ros.core import ParameterError, Parameters, SCHEMA, spectrum, UnstableError
-from planet_gear_ros.core.response import response_sampling
+from planet_gear_ros.core.response import response_plan
 from ros_harness import NodeProcess, Probe  # noqa: I100
 from test_core_properties import _value  # noqa: I100
 
@@ -47,7 +47,7 @@ def _core_outcome(parameters, name, value):
     try:
         candidate = parameters.replace(**{name: value})
         result = spectrum(candidate)
-        response_sampling(candidate, result)
+        response_plan(candidate, result)
         return candidate, result
     except (ParameterError, UnstableError):
         return None, None

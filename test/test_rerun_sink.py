@@ -14,7 +14,8 @@ import time
 
 import numpy as np
 from planet_gear_ros.core import Parameters, ParameterError, sampling, simulate, spectrum
-from planet_gear_ros.rerun_sink import (EXCITATION, mode_names, record_file, RerunOutput)
+from planet_gear_ros.core.response import Excitation
+from planet_gear_ros.rerun_sink import mode_names, record_file, RerunOutput
 import pytest
 from rrd_reader import entity_paths, read_rows, read_scalars, read_static, tensor_values
 
@@ -85,7 +86,7 @@ def test_record_file_response_equals_core_simulation(recorded):
     zeta = parameters.modal_damping_ratio
     rate, count = sampling(result, zeta, parameters.response_sample_rate_hz,
                            parameters.response_duration_s)
-    expected = simulate(result, EXCITATION, zeta, rate, count)
+    expected = simulate(result, Excitation.all_modes(1e-5), zeta, rate, count)
     times, modal = read_scalars(path, 'response/modal')
     _, physical = read_scalars(path, 'response/dof')
     n = len(result.frequencies_hz)
@@ -425,4 +426,17 @@ def test_exit_without_close_still_finalises(tmp_path, failed_sink_too):
         assert output.wait_idle(30)
     ''', timeout=60)
     assert done.returncode == 0, done.stderr
+    assert verify(path).returncode == 0
+
+
+def test_one_mode_can_be_watched_alone(tmp_path):
+    path = tmp_path / 'mode.rrd'
+    parameters = Parameters(response_excitation='mode 9', response_duration_s=0.005)
+    record_file(parameters, path)
+    _, modal = read_scalars(path, 'response/modal')
+    moving = np.flatnonzero(np.abs(modal).max(axis=0) > 0)
+    assert moving.tolist() == [8]
+    _, physical = read_scalars(path, 'response/dof')
+    np.testing.assert_allclose(physical, np.outer(modal[:, 8], spectrum(parameters).modes[:, 8]),
+                               rtol=1e-12, atol=1e-20)
     assert verify(path).returncode == 0

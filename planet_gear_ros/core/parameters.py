@@ -144,6 +144,11 @@ SCHEMA = (
     ParameterSpec('response_duration_s', 'float', 0.0, 's', 'T', 0.0, 3600.0,
                   'response', 'length of a simulated response; 0 = five decay times '
                   'of the lowest vibrating mode'),
+    ParameterSpec('response_excitation', 'str', 'all_modes', '', '', None, None, 'response',
+                  'what starts the simulated free vibration: all_modes (every vibrating '
+                  'mode displaced), mode K (only mode K, numbered as in the spectrum table, '
+                  'to watch one mode) or impulse DOF (unit velocity of one DOF, e.g. '
+                  'impulse y2_1)'),
     ParameterSpec('rerun_recording_path', 'str', '', '', '', None, None, 'rerun',
                   'write a Rerun .rrd recording to this file; empty = none'),
     ParameterSpec('rerun_url', 'str', '', '', '', None, None, 'rerun',

@@ -29,6 +29,7 @@ DECAY_TIMES = 5.0
 PERIODS_UNDAMPED = 20.0
 SAMPLES_PER_PERIOD = 20.0
 CHUNK_SAMPLES = 16384
+MODE_AMPLITUDE = 1e-5
 MAX_RESPONSE_SAMPLES = 20_000_000
 NEGLIGIBLE = 1e-100
 
@@ -164,10 +165,58 @@ def sampling(spectrum, damping_ratio, sample_rate_hz=0.0, duration_s=0.0):
     return float(sample_rate_hz), max(int(round(count)), 1)
 
 
-def response_sampling(parameters, spectrum):
-    """Return :func:`sampling` of the response settings in ``parameters``."""
-    return sampling(spectrum, parameters.modal_damping_ratio,
-                    parameters.response_sample_rate_hz, parameters.response_duration_s)
+def excitation(text, spectrum):
+    """
+    Read a ``response_excitation`` setting for ``spectrum``.
+
+    ``all_modes`` displaces every vibrating mode by η(0) = MODE_AMPLITUDE,
+    ``mode K`` only mode K (1-based, as in :meth:`Spectrum.table`), and
+    ``impulse DOF`` gives the DOF labelled DOF a unit initial velocity.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``response_excitation`` and the rule.
+
+    """
+    words = text.split()
+    kind = words[0] if words else ''
+    if kind == 'all_modes' and len(words) == 1:
+        return Excitation.all_modes(MODE_AMPLITUDE)
+    n = len(spectrum.frequencies_hz)
+    if kind == 'mode' and len(words) == 2:
+        if not words[1].isdigit() or not 1 <= int(words[1]) <= n:
+            raise ParameterError('response_excitation',
+                                 f'mode K needs a mode number K from 1 to {n}', text)
+        index = int(words[1]) - 1
+        if spectrum.eigenvalues[index] == 0.0:
+            raise ParameterError('response_excitation',
+                                 f'mode {index + 1} is a rigid-body mode (0 Hz) and does not '
+                                 'vibrate', text)
+        return Excitation.mode(index, MODE_AMPLITUDE)
+    if kind == 'impulse' and len(words) == 2:
+        if words[1] not in spectrum.dof_labels:
+            raise ParameterError('response_excitation', 'impulse DOF needs one of '
+                                 f'{", ".join(spectrum.dof_labels)}', text)
+        return Excitation.impulse(words[1])
+    raise ParameterError('response_excitation',
+                         'must be all_modes, mode K or impulse DOF', text)
+
+
+def response_plan(parameters, spectrum):
+    """
+    Return the response that ``parameters`` ask for, checked.
+
+    Returns
+    -------
+    (excitation, sample_rate_hz, sample_count) : (Excitation, float, int)
+        From ``response_excitation``, ``response_sample_rate_hz`` and
+        ``response_duration_s`` (see :func:`sampling`).
+
+    """
+    rate, count = sampling(spectrum, parameters.modal_damping_ratio,
+                           parameters.response_sample_rate_hz, parameters.response_duration_s)
+    return excitation(parameters.response_excitation, spectrum), rate, count
 
 
 def _powers(base, length):
