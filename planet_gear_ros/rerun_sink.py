@@ -48,9 +48,9 @@ revisions in a recording overlap (each starts at 0).
     (translation, rotation about z) per drawn frame that moves it by its
     amplified translation (planets sit on the carrier circle of radius
     r3 + r2; the ring does not translate in the model) and turns it by its
-    amplified rotation. ``gearbox/planets`` is cleared at the start of
-    every revision, so planets of a revision with more planets do not
-    linger. The model's sign convention is kept, so the rigid rotation of
+    amplified rotation. ``gearbox/planets/K`` for K > planet_count are
+    cleared at the start of every revision, so planets of a revision with
+    more planets do not linger. The model's sign convention is kept, so the rigid rotation of
     the gear train would show as meshing wheels: ring and planets are
     clockwise-positive, the sun counter-clockwise-positive.
 
@@ -128,7 +128,7 @@ import weakref
 
 import numpy as np
 
-from planet_gear_ros.core.parameters import ParameterError, SCHEMA
+from planet_gear_ros.core.parameters import ParameterError, SCHEMA, SPECS
 from planet_gear_ros.core.response import iter_response, response_plan
 from planet_gear_ros.core.spectrum import spectrum as solve_spectrum
 
@@ -139,6 +139,7 @@ TRANSLATION_FRACTION = 0.10
 ROTATION_MARK_DEG = 30.0
 DRAWING_FRAMES_PER_PERIOD = 10
 CIRCLE_POINTS = 65
+PLANET_LIMIT = SPECS['planet_count'].high
 
 RING_COLOR = (150, 150, 150, 255)
 PLANET_COLOR = (70, 130, 220, 255)
@@ -160,22 +161,35 @@ def _rerun():
     return rerun
 
 
-def _blueprint():
-    """Spectrum, gearbox drawing and time series side by side."""
+def _blueprint(ring_radius):
+    """
+    Spectrum, gearbox drawing and time series side by side.
+
+    The drawing has fixed bounds (1.2 x ``ring_radius``), so that its scale
+    does not change from frame to frame; the time panel opens collapsed
+    and paused at the start of the response, where the motion is largest.
+    """
     import rerun.blueprint as rrb
+    bound = 1.2 * ring_radius
+    legend = rrb.PlotLegend(corner='RightTop')
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
-                rrb.BarChartView(origin='spectrum', name='Natural frequencies / Hz'),
+                rrb.BarChartView(origin='spectrum', name='Natural frequencies / Hz',
+                                 plot_legend=rrb.PlotLegend(visible=False)),
                 rrb.Tabs(rrb.TextDocumentView(origin='spectrum/table', name='Spectrum'),
                          rrb.TextDocumentView(origin='parameters', name='Parameters')),
                 row_shares=[1, 1]),
-            rrb.Spatial2DView(origin='gearbox', name='Gearbox (amplified)'),
+            rrb.Spatial2DView(origin='gearbox', name='Gearbox (amplified)',
+                              visual_bounds=rrb.VisualBounds2D(x_range=[-bound, bound],
+                                                               y_range=[-bound, bound])),
             rrb.Vertical(
-                rrb.TimeSeriesView(origin='response/modal', name='Modal coordinates'),
-                rrb.TimeSeriesView(origin='response/dof', name='Physical coordinates')),
+                rrb.TimeSeriesView(origin='response/modal', name='Modal coordinates',
+                                   plot_legend=legend),
+                rrb.TimeSeriesView(origin='response/dof', name='Physical coordinates',
+                                   plot_legend=legend)),
             column_shares=[1, 1, 1.4]),
-        rrb.TimePanel(timeline='sim_time'),
+        rrb.TimePanel(timeline='sim_time', state='collapsed', play_state='paused'),
         collapse_panels=True)
 
 
@@ -324,7 +338,7 @@ class _Geometry:
         up = np.array([0.0, -1.0])
         bodies = [('gearbox/ring',
                    [self.ring_radius * circle,
-                    np.stack([0.85 * self.ring_radius * up, 1.08 * self.ring_radius * up])],
+                    np.stack([self.ring_radius * up, 1.12 * self.ring_radius * up])],
                    [RING_COLOR, RING_COLOR])]
         for i, psi in enumerate(self.psi):
             outward = np.array([np.cos(psi), -np.sin(psi)])
@@ -426,7 +440,10 @@ def _revision_steps(rr, revision, parameters, spectrum):
                  rr.TextDocument(parameters_markdown(revision, parameters, notes),
                                  media_type=rr.MediaType.MARKDOWN))
         # Planets of an earlier revision with more planets must not linger.
-        _one_row(rr, rec, 'gearbox/planets', revision, rr.Clear(recursive=True))
+        # (Clearing all of gearbox/planets would also hide this revision's
+        # planets at sim_time 0: a Clear wins over data at the same time.)
+        for stale in range(parameters.planet_count + 1, PLANET_LIMIT + 1):
+            _one_row(rr, rec, f'gearbox/planets/{stale}', revision, rr.Clear(recursive=True))
         for entity, strips, colors in bodies:
             _one_row(rr, rec, entity, revision,
                      rr.LineStrips2D(strips, colors=colors,
@@ -505,7 +522,7 @@ def record_file(parameters, path, flush_timeout_s=FLUSH_TIMEOUT_S):
     rr = _rerun()
     stream = _new_stream(rr, f'record-{uuid.uuid4().hex[:12]}')
     try:
-        stream.save(os.fspath(path), default_blueprint=_blueprint())
+        stream.save(os.fspath(path), default_blueprint=_blueprint(parameters.ring_radius))
     except RuntimeError as error:
         raise ParameterError('rerun_recording_path',
                              f'cannot write {path}: {_os_reason(error)}') from None
@@ -859,25 +876,26 @@ class RerunOutput:
             # While closing only files open (fast), so that queued headers
             # still reach a newly set path; a url may block for seconds.
             if setting and (kind == 'file' or not self._superseded_by_close()):
-                self._open(kind, setting)
+                self._open(kind, setting, parameters.ring_radius)
 
     def _superseded_by_close(self):
         with self._condition:
             return self._closing
 
-    def _open(self, kind, setting):
+    def _open(self, kind, setting, ring_radius):
         rr = _rerun()
+        blueprint = _blueprint(ring_radius)
         stream = _new_stream(rr, self._recording_id)
         name = dict(_SETTINGS)[kind]
         viewer = viewer_log = None
         try:
             if kind == 'file':
-                stream.save(setting, default_blueprint=_blueprint())
+                stream.save(setting, default_blueprint=blueprint)
             elif kind == 'url':
-                stream.connect_grpc(setting, default_blueprint=_blueprint())
+                stream.connect_grpc(setting, default_blueprint=blueprint)
             else:
                 viewer, url, viewer_log = _start_viewer()
-                stream.connect_grpc(url, default_blueprint=_blueprint())
+                stream.connect_grpc(url, default_blueprint=blueprint)
                 # The viewer listens before it opens its window; without a
                 # usable display it exits right after.
                 if viewer.poll() is not None:

@@ -313,14 +313,21 @@ def test_spawn_without_display_warns_once(monkeypatch, display):
     log = Log()
     output = log.output()
     parameters = Parameters(rerun_spawn=True, response_duration_s=0.01)
-    submit(output, 1, parameters)
-    submit(output, 2, parameters.replace(pin_stiffness=6e9))
+    # Headless, the viewer exits before or some time after it was connected
+    # (later on a loaded machine): keep changing parameters until it is seen.
+    for revision in range(1, 21):
+        submit(output, revision, parameters.replace(pin_stiffness=5e9 + revision * 1e7))
+        assert output.wait_idle(30)
+        if log.warnings:
+            break
+    for revision in range(revision + 1, revision + 3):   # and it stays off, silently
+        submit(output, revision, parameters.replace(pin_stiffness=5e9 + revision * 1e7))
     assert output.wait_idle(30)
     assert len(log.warnings) == 1 and log.warnings[0].startswith('rerun_spawn: '), log.warnings
     assert ('no display' if display is None else 'exited') in log.warnings[0]
-    # Headless, the viewer may exit before or just after it was connected.
     assert set(output.stats['failures']) <= {'spawn_open', 'spawn_stream'}
-    assert output.stats['revisions_logged'] <= (0 if display is None else 1)
+    if display is None:
+        assert output.stats['revisions_logged'] == 0
     assert output.close(5.0) is False
 
 
