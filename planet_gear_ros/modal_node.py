@@ -246,7 +246,10 @@ class ModalNode(Node):
                                                    for p in changes if p.name in SPECS})
             result = solve_checked(candidate)
         except ParameterError as error:
-            return SetParametersResult(successful=False, reason=str(error))
+            # A change can break a rule of another parameter (planet_count
+            # with the response length): name what was changed first.
+            reason = str(error) if error.name in names else f'{", ".join(names)}: {error}'
+            return SetParametersResult(successful=False, reason=reason)
         except UnstableError as error:
             return SetParametersResult(successful=False,
                                        reason=f'{", ".join(names)}: {error}')

@@ -56,7 +56,9 @@ def _check(overrides):
     except ParameterError as error:
         assert error.name in SPECS
         assert str(error).startswith(f'{error.name}: ')
-        assert error.name in overrides
+        # A cross-parameter rule names its parameter and, in words, the
+        # others involved (ring_radius vs planet_radius and mesh_force).
+        assert error.name in overrides or any(name in str(error) for name in overrides)
         return None
     model = build_model(params)
     try:

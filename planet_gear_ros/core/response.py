@@ -154,9 +154,11 @@ def sampling(spectrum, damping_ratio, sample_rate_hz=0.0, duration_s=0.0):
         sample_rate_hz = SAMPLES_PER_PERIOD * vibrating[-1]
     if duration_s == 0.0:
         lowest = 2 * np.pi * vibrating[0]
-        duration_s = (DECAY_TIMES / (damping_ratio * lowest) if damping_ratio > 0
-                      else PERIODS_UNDAMPED * 2 * np.pi / lowest)
-    count = duration_s * sample_rate_hz
+        with np.errstate(over='ignore', divide='ignore'):  # ζ ~ 1e-300: inf, refused below
+            duration_s = (DECAY_TIMES / (damping_ratio * lowest) if damping_ratio > 0
+                          else PERIODS_UNDAMPED * 2 * np.pi / lowest)
+    with np.errstate(over='ignore'):
+        count = duration_s * sample_rate_hz
     if count > MAX_RESPONSE_SAMPLES:
         raise ParameterError(
             'response_duration_s', f'gives {count:.3g} samples at {sample_rate_hz:.6g} Hz '
