@@ -28,7 +28,7 @@ from planet_gear_ros.rerun_sink import RerunOutput
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -310,17 +310,28 @@ def main(args=None):
         return 2
     node = None
     try:
+        # Created before the node: a signal during start-up shuts the
+        # context down, after which no executor could be created.
+        executor = SingleThreadedExecutor()
         node = ModalNode(files)
-        rclpy.spin(node)
+        executor.add_node(node)
+        executor.spin()
     except StartupError as error:
         print(f'{NODE_NAME}: {error}', file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # rcl's "context is not valid" after a signal during start-up.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            rclpy.try_shutdown()
+        except RuntimeError:
+            pass  # the signal handler shut the context down at the same moment
     return 0
 
 
