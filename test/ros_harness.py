@@ -48,7 +48,9 @@ class NodeProcess:
         if params_file is not None:
             args += ['--params-file', str(params_file)]
         args += list(ros_args)
-        env = dict(os.environ, PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0')
+        # faulthandler: a node that hangs can be made to print every thread's stack.
+        env = dict(os.environ, PYTHONUNBUFFERED='1', RCUTILS_COLORIZED_OUTPUT='0',
+                   PYTHONFAULTHANDLER='1')
         with open(self.stdout_path, 'wb') as out, open(self.stderr_path, 'wb') as err:
             self.process = subprocess.Popen(args, stdout=out, stderr=err, env=env)
 
@@ -71,8 +73,13 @@ class NodeProcess:
         try:
             return self.process.wait(timeout=timeout_s)
         except subprocess.TimeoutExpired:
-            self.process.kill()
-            raise
+            self.process.send_signal(signal.SIGABRT)  # faulthandler dumps the stacks
+            try:
+                self.process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+            raise AssertionError(f'node did not exit within {timeout_s} s of signal {signum}; '
+                                 f'its output ends:\n{self.output()[-6000:]}')
 
     def wait(self, timeout_s=30.0):
         """Wait for the process to end by itself; return its exit status."""
