@@ -35,6 +35,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 NODE_NAME = 'modal_node'
+SHUTDOWN_POLL_S = 0.25
 LATCHED = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
                      reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -315,7 +316,12 @@ def main(args=None):
         executor = SingleThreadedExecutor()
         node = ModalNode(files)
         executor.add_node(node)
-        executor.spin()
+        # Not executor.spin(): it waits without a timeout, and once in ~10
+        # signalled runs under load the wait was not woken although the
+        # signal had shut the context down; checking ok() every 0.25 s
+        # bounds that to a quarter second.
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=SHUTDOWN_POLL_S)
     except StartupError as error:
         print(f'{NODE_NAME}: {error}', file=sys.stderr)
         return 2

@@ -140,6 +140,7 @@ ROTATION_MARK_DEG = 30.0
 DRAWING_FRAMES_PER_PERIOD = 10
 CIRCLE_POINTS = 65
 PLANET_LIMIT = SPECS['planet_count'].high
+PLAYBACK_SPEED = 1e-3
 
 RING_COLOR = (150, 150, 150, 255)
 PLANET_COLOR = (70, 130, 220, 255)
@@ -167,7 +168,9 @@ def _blueprint(ring_radius):
 
     The drawing has fixed bounds (1.2 x ``ring_radius``), so that its scale
     does not change from frame to frame; the time panel opens collapsed
-    and paused at the start of the response, where the motion is largest.
+    and paused at the start of the response, where the motion is largest,
+    and plays in a loop at PLAYBACK_SPEED (1 ms of simulated time per
+    second: an 856 Hz mode swings about once a second).
     """
     import rerun.blueprint as rrb
     bound = 1.2 * ring_radius
@@ -189,7 +192,8 @@ def _blueprint(ring_radius):
                 rrb.TimeSeriesView(origin='response/dof', name='Physical coordinates',
                                    plot_legend=legend)),
             column_shares=[1, 1, 1.4]),
-        rrb.TimePanel(timeline='sim_time', state='collapsed', play_state='paused'),
+        rrb.TimePanel(timeline='sim_time', state='collapsed', play_state='paused',
+                      playback_speed=PLAYBACK_SPEED, loop_mode='all'),
         collapse_panels=True)
 
 
