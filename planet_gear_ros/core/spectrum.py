@@ -313,12 +313,12 @@ def solve(model):
         raise UnstableError(eigenvalues[negative], vectors[:, negative] * scale[:, None],
                             model.dof_labels)
     eigenvalues = np.where(eigenvalues <= threshold, 0.0, eigenvalues)
-    runs = _clusters(np.sqrt(eigenvalues) / (2 * np.pi))
+    frequencies = np.sqrt(eigenvalues) / (2 * np.pi)
+    runs = _clusters(frequencies)
     probes, probe_class = symmetry_basis(model)
     z_modes = np.empty_like(vectors)
     for start, stop in runs:
         z_modes[:, start:stop] = _cluster_basis(vectors[:, start:stop], probes)
-    frequencies = np.sqrt(eigenvalues) / (2 * np.pi)
     fractions = np.stack([np.sum((probes[:, probe_class == c].T @ z_modes) ** 2, axis=0)
                           for c in range(len(CLASSES))], axis=1)
     classes = tuple(CLASSES[c] if fractions[i, c] >= PURE_CLASS_FRACTION else 'mixed'
