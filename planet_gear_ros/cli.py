@@ -30,7 +30,8 @@ sweep
     to CSV (``--out``) and optionally plotted in Rerun (``--rerun``).
 
 Invalid input exits with status 2 and one line naming the parameter and the
-rule it broke.
+rule it broke. So does a ``campbell`` range that reaches a speed where the
+model is unstable: what was computed below that speed is printed first.
 
 """
 
@@ -160,7 +161,11 @@ def _campbell(parameters, arguments):
               f' Hz per rpm); harmonics 1..{parameters.mesh_harmonics}; {len(records)} '
               f'critical speeds in [0, {top:.0f}] rpm, {excited} excited, '
               f'{len(records) - excited} suppressed by phasing')
-        print(critical_speed_table(records))
+        print(critical_speed_table(records, operation.stability_limit))
+    if operation.stability_limit is not None:
+        limit = operation.stability_limit
+        raise ParameterError('max_input_speed', f'must stay below the first unstable speed: '
+                             f'{limit.summary} ({limit.message})', parameters.max_input_speed)
 
 
 def main(argv=None):

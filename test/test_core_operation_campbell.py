@@ -117,7 +117,12 @@ def test_speed_dependent_formulation_gets_its_spectra_at_each_speed():
     np.testing.assert_allclose(spectra.frequencies_hz[0], modal_analysis(p).frequencies_hz,
                                rtol=1e-9, atol=1e-6)
     assert not np.allclose(spectra.frequencies_hz[2], spectra.frequencies_hz[0])
-    assert set(spectra.classes[1]) <= {'rotational', 'translational', 'planet', 'mixed'}
+    assert set(spectra.classes[1]) <= {'rotational', 'translational', 'planet', 'mixed',
+                                       'rigid'}
+    # The free rotation (k_su = k_cu = 0) is constrained out: one 'rigid' row at 0 Hz.
+    rigid = spectra.classes == 'rigid'
+    assert rigid.sum(axis=1).tolist() == [1, 1, 1]
+    assert np.all(spectra.frequencies_hz[rigid] == 0.0)
 
 
 # A gyroscopic toy through the revision's speed-dependent path: an isotropic

@@ -48,7 +48,11 @@ def test_zero_speed_is_the_static_solution(make, count):
     # And the package's spectrum at rest: same frequencies, classes and clusters.
     at_rest = modal_analysis(values)
     np.testing.assert_allclose(spectrum.frequencies_hz, at_rest.frequencies_hz, rtol=1e-10)
-    assert spectrum.classes == at_rest.classes
+    # ... but the constrained rigid motions (first) are 'rigid', not the free rotation's class.
+    rigid = spectrum.rigid_count
+    assert spectrum.classes[:rigid] == ('rigid',) * rigid
+    assert spectrum.classes[rigid:] == at_rest.classes[rigid:]
+    assert set(at_rest.classes[:rigid]) <= {'rotational'}
     assert [c.multiplicity for c in spectrum.clusters] == [
         c.multiplicity for c in at_rest.clusters]
 

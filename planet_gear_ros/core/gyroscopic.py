@@ -12,14 +12,22 @@ modes complex: q(t) = Re(φ e^{λ t}).
 **Rigid motions are constrained out.** The formulation's rigid motions
 (``Formulation.rigid_motions``, e.g. the free rotation of the 1999 example
 with k_su = k_cu = 0) are removed from the problem: z is kept orthogonal to
-them in the mass norm, and they are reported first, at exactly 0 Hz. They
-must be: linearised about the steady rotation, a rigid rotation r feels
+them in the mass norm, and they are reported first, at exactly 0 Hz, of
+class ``'rigid'`` (``SpeedSpectrum.rigid_count`` of them, JSON
+``rigid_modes_removed``). They must be: linearised about the steady rotation, a rigid rotation r feels
 -Ω² K_Ω but no spring, so it becomes a real, divergent pair
 λ = ±Ω sqrt(rᵀ K_Ω r / rᵀ M r) (0.42 Ω for the N = 3 example) — the linear
 model lacks the steady centrifugal preload of the planet bearings that
 balances it in the real gearbox, so this is an artefact, not a vibration
 instability. A free translation would appear at |λ| = Ω (the frame turning
 past a body at rest) and is removed the same way.
+
+The constraint changes the rest of the spectrum too: the rigid motion is
+coupled to the elastic ones through G and K_Ω, so the constrained spectrum
+is not the one of the papers' full equation (which keeps the divergent
+pair): 1.5 % apart at Ω = 3000 rad/s for N = 4 in the 1999 example.
+``rigid_motions_at_speed: keep`` solves the papers' equation unconstrained
+(:func:`papers_frequencies_at_speed`).
 
 **Stability.** Per symmetry block (:mod:`.speed_blocks`): positive
 definite K̃(Ω) is stable for any G (Thomson-Tait); otherwise divergence or
@@ -43,7 +51,7 @@ from planet_gear_ros.core.speed_blocks import (SpeedProblem, TWO_PI, UnstableAtS
 from planet_gear_ros.core.spectrum import (_cluster_basis, _shares, _wave_numbers, Cluster,
                                            cluster_runs, PURE_CLASS_FRACTION, Spectrum)
 
-_CLASS_NAMES = np.array(CLASSES + ('mixed',))
+_CLASS_NAMES = np.array(CLASSES + ('mixed', 'rigid'))
 
 __all__ = ['SpeedProblem', 'SpeedSpectrum', 'UnstableAtSpeedError', 'carrier_speed',
            'frequencies_at_speed', 'spectrum_at_speed', 'speed_problem']
@@ -68,7 +76,8 @@ class SpeedSpectrum:
         Modes φ, q(t) = Re(φ e^{λ t}), φᴴ M φ = 1, one column per frequency.
     clusters : tuple of Cluster
     classes : tuple of str
-        ``'rotational'``, ``'translational'``, ``'planet'`` or ``'mixed'``.
+        ``'rotational'``, ``'translational'``, ``'planet'`` or ``'mixed'``;
+        ``'rigid'`` for the constrained rigid motions (the first ``rigid_count``).
     class_fractions : ndarray, shape (n, 3)
         Share of each mode's mass norm in each class subspace.
     wave_numbers : ndarray of int, shape (n,)
@@ -96,7 +105,8 @@ class SpeedSpectrum:
 
     def to_dict(self):
         """JSON-ready summary: carrier speed, frequencies, clusters and DOF labels."""
-        return {'carrier_speed': self.carrier_speed, **Spectrum.to_dict(self)}
+        return {'carrier_speed': self.carrier_speed, **Spectrum.to_dict(self),
+                'rigid_modes_removed': self.rigid_count}
 
     def mode_parts(self):
         """Return the modes as real numbers, shape (n, n, 2): [dof, mode, (real, imaginary)]."""
@@ -176,6 +186,8 @@ def spectrum_at_speed(parameters, speed=None, problem=None):
     best = np.argmax(fractions, axis=1)
     mixed = fractions[columns, best] < PURE_CLASS_FRACTION
     best[mixed] = len(CLASSES)
+    # The constrained rigid motions are columns 0..r-1 (0 Hz, sorted first).
+    best[:problem.rigid.shape[1]] = len(CLASSES) + 1
     classes = tuple(_CLASS_NAMES[best].tolist())
     # Members of a cluster share their mean frequency already.
     listed = frequencies_hz.tolist()

@@ -20,6 +20,13 @@ current revision (:mod:`planet_gear_ros.core.operation`):
   ``speed_timeout`` without a speed message;
 * publishes the revision's critical speeds, latched, on ``critical_speeds``.
 
+Where ``max_input_speed`` reaches a speed at which the model is unstable
+(``Operation.stability_limit``), everything ends at the last stable speed:
+``critical_speeds`` has a last row with harmonic 0 at the first unstable
+speed, every status carries 'first unstable speed (rad/s)' and
+'instability' (divergence or flutter), and a speed sample beyond it is
+refused at level ERROR.
+
 A speed sample costs one :meth:`MarginTable.margin
 <planet_gear_ros.core.operation.resonance.MarginTable.margin>` (a
 bisection, no eigensolve) and a level comparison; the status text is built
@@ -35,12 +42,14 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, PublishPolicy,
+from planet_gear_ros.core.operation.diagnostics import (critical_speed_rows,
+                                                        critical_speed_table, PublishPolicy,
                                                         rejected_status, resonance_status,
-                                                        stale_status, STATUS_NAME)
+                                                        stability_values, stale_status,
+                                                        STATUS_NAME)
 from planet_gear_ros.core.operation.resonance import (OK, SpeedError, speed_from_joint_state,
                                                       STALE, WARN)
-from planet_gear_ros.ros.messages import critical_speeds_message, create_output_publisher
+from planet_gear_ros.ros.messages import array_message, create_output_publisher
 from rclpy.qos import (DurabilityPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
 from sensor_msgs.msg import JointState
@@ -171,11 +180,16 @@ class OperationMonitor:
     def publish_revision(self, revision):
         """Publish the critical speeds of ``revision``, log them and use its margins from now."""
         p, records = revision.parameters, revision.operation.critical_speeds
-        self._critical.publish(critical_speeds_message(records))
+        limit = revision.operation.stability_limit
+        data, dims = critical_speed_rows(records, limit)
+        self._critical.publish(array_message(data, [(label, size) for label, size, _ in dims]))
         self._node.get_logger().info(
             f'revision {revision.number}: {len(records)} critical speeds of harmonics '
             f'1..{p.mesh_harmonics} in [0, {p.max_input_speed:g}] rad/s\n'
-            f'{critical_speed_table(records)}')
+            f'{critical_speed_table(records, limit)}')
+        if limit is not None:
+            self._node.get_logger().warning(f'revision {revision.number}: max_input_speed '
+                                            f'{p.max_input_speed:g} rad/s: {limit.summary}')
         self._revision = revision
         self._follow_joint(p.speed_joint_name)
         if self._margin is not None:
@@ -292,7 +306,8 @@ class OperationMonitor:
         status = self._status(now)
         status = dataclasses.replace(status, values=status.values + (
             ('speed samples accepted', str(self.accepted)),
-            ('speed samples refused', str(self.refused))))
+            ('speed samples refused', str(self.refused)))
+            + stability_values(self._revision.operation.stability_limit))
         self._diagnostics.publish(diagnostic_array(status,
                                                    self._node.get_clock().now().to_msg()))
         self.published += 1

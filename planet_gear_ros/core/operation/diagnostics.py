@@ -21,6 +21,8 @@ from planet_gear_ros.core.operation.resonance import ERROR, OK, STALE, WARN
 LEVEL_NAMES = ('OK', 'WARN', 'ERROR', 'STALE')
 #: Task name of the resonance status; the node prefixes '<node name>: '.
 STATUS_NAME = 'resonance margin'
+#: Kinds of instability, in the order of their class_code -1, -2 in critical_speeds.
+INSTABILITY_KINDS = ('divergence', 'flutter')
 #: Columns of one critical speed in the Float64MultiArray (row-major).
 CRITICAL_SPEED_COLUMNS = ('speed_rad_s', 'harmonic', 'mode_number', 'class_code',
                           'wave_number', 'frequency_hz', 'suppressed')
@@ -93,14 +95,14 @@ def stale_status(last, silence_s, timeout_s, name=STATUS_NAME, hardware_id=''):
 
 def rejected_status(error, last, name=STATUS_NAME, hardware_id=''):
     """
-    Report a refused speed sample (:class:`~.resonance.SpeedError`): at least WARN.
+    Report a refused speed sample (:class:`~.resonance.SpeedError`): at least its ``level``.
 
     The last values are kept, with the reason under 'rejected'.
 
     The level never drops below the last good one, so a bad sample does
     not hide a resonance.
     """
-    level = max(WARN, last.level if last is not None and last.level != STALE else OK)
+    level = max(getattr(error, 'level', WARN), last.level if last is not None and last.level != STALE else OK)
     values = (last.values if last is not None else ()) + (('rejected', str(error)),)
     suffix = f'; last: {last.message}' if last is not None else ''
     return Status(level, name, f'speed rejected: {error}{suffix}', hardware_id, values)
@@ -131,7 +133,7 @@ def is_stale(now_s, last_speed_s, timeout_s):
     return last_speed_s is None or now_s - last_speed_s > timeout_s
 
 
-def critical_speed_rows(records):
+def critical_speed_rows(records, stability_limit=None):
     """
     Flatten critical speeds for std_msgs/Float64MultiArray.
 
@@ -139,7 +141,11 @@ def critical_speed_rows(records):
     -------
     data : list of float
         Row-major, one row of :data:`CRITICAL_SPEED_COLUMNS` per record;
-        class_code indexes MODE_CLASSES, suppressed is 0.0 or 1.0.
+        class_code indexes MODE_CLASSES, suppressed is 0.0 or 1.0. With a
+        ``stability_limit`` (:class:`~.campbell.StabilityLimit`) a last row
+        marks it: its speed, harmonic 0, mode_number 0, class_code -1
+        (divergence) or -2 (flutter), wave_number -1, frequency_hz that of
+        the growing motion (0 for divergence), suppressed 0.
     dims : list of (label, size, stride)
         For MultiArrayLayout.dim: ('critical_speed', R, 7 R) and
         ('speed_rad_s,harmonic,...,suppressed', 7, 7); data_offset 0.
@@ -151,17 +157,35 @@ def critical_speed_rows(records):
         data += [r.speed, float(r.harmonic), float(r.mode_number),
                  float(MODE_CLASSES.index(r.mode_class)), float(r.wave_number),
                  r.frequency_hz, float(r.suppressed)]
-    rows = len(records)
+    if stability_limit is not None:
+        data += [stability_limit.speed, 0.0, 0.0, -1.0 - INSTABILITY_KINDS.index(
+            stability_limit.kind), -1.0, stability_limit.frequency_hz, 0.0]
+    rows = len(data) // columns
     return data, [('critical_speed', rows, rows * columns),
                   (','.join(CRITICAL_SPEED_COLUMNS), columns, columns)]
 
 
-def critical_speed_table(records):
-    """Readable table of critical speeds for the log (rad/s, rpm, Hz)."""
+def critical_speed_table(records, stability_limit=None):
+    """Readable table of critical speeds for the log (rad/s, rpm, Hz), then the stability limit."""
     lines = [f'{"speed rad/s":>11}  {"rpm":>8}  {"harm.":>5}  {"mode":>4}  '
              f'{"class":<13}  {"k":>2}  {"f / Hz":>9}  phasing']
     for r in records:
         lines.append(f'{r.speed:>11.2f}  {r.speed * 60.0 / TWO_PI:>8.0f}  {r.harmonic:>5}  '
                      f'{r.mode_number:>4}  {r.mode_class:<13}  {r.wave_number:>2}  '
                      f'{r.frequency_hz:>9.2f}  {"suppressed" if r.suppressed else "EXCITED"}')
+    if stability_limit is not None:
+        lines.append(f'{stability_limit.speed:>11.2f}  '
+                     f'{stability_limit.speed * 60.0 / TWO_PI:>8.0f}  UNSTABLE: '
+                     f'{stability_limit.kind}, mostly {stability_limit.dominant_dof}; '
+                     'nothing is computed beyond')
     return '\n'.join(lines)
+
+
+def stability_values(stability_limit):
+    """Key-values that every status carries while the range has an unstable speed."""
+    if stability_limit is None:
+        return ()
+    return (('first unstable speed (rad/s)', _number(stability_limit.speed)),
+            ('first unstable speed (rpm)', _number(stability_limit.speed * 60.0 / TWO_PI)),
+            ('instability', stability_limit.kind),
+            ('stability', stability_limit.summary))

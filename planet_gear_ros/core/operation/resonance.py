@@ -29,7 +29,14 @@ OK, WARN, ERROR, STALE = 0, 1, 2, 3  # diagnostic_msgs/DiagnosticStatus levels
 
 
 class SpeedError(ParameterError):
-    """A speed sample that is refused; ``source`` (= ``name``) names where it came from."""
+    """
+    A speed sample that is refused; ``source`` (= ``name``) names where it came from.
+
+    ``level`` is the least level of the status that reports it: WARN, ERROR
+    for a speed at which the model is unstable.
+    """
+
+    level = WARN
 
     @property
     def source(self):
@@ -257,12 +264,15 @@ def margin_level(margin_percent, warn_percent, error_percent, previous=OK,
     return min(previous, level(margin_percent - hysteresis_percent))
 
 
-def check_speed(value, max_speed, source='input_speed'):
+def check_speed(value, max_speed, source='input_speed', unstable=None):
     """
     Return ``value`` as float rad/s, or raise :class:`SpeedError` naming ``source``.
 
     Refused: non-numbers, NaN and inf, negative speeds and speeds above
-    ``max_speed`` (margins are only precomputed on [0, max_speed]).
+    ``max_speed`` (margins are only precomputed on [0, max_speed]). With
+    ``unstable`` (the sentence of a stability limit, ``max_speed`` its last
+    stable speed) a faster sample is refused at level ERROR: the linear
+    model has no natural frequencies there.
     """
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise SpeedError(source, 'must be a number of rad/s', value)
@@ -271,6 +281,10 @@ def check_speed(value, max_speed, source='input_speed'):
         raise SpeedError(source, 'must be finite', value)
     if value < 0:
         raise SpeedError(source, 'must be >= 0 rad/s (speed of the driven member)', value)
+    if value > max_speed and unstable is not None:
+        error = SpeedError(source, f'is beyond the stable range: {unstable}', value)
+        error.level = ERROR
+        raise error
     if value > max_speed:
         raise SpeedError(source, f'exceeds max_input_speed = {max_speed:g} rad/s, the end of '
                          'the precomputed curves', value)
@@ -308,18 +322,21 @@ class MarginTable:
     the nearest pair is the nearest ρ, found by bisection (O(log(K n))).
     Speed-dependent spectra: the PCHIP interpolant of :func:`critical_speeds`
     at Ω and one vectorised minimum over the K × n pairs. Parameters as
-    for :func:`critical_speeds`; ``max_speed`` defaults to speeds[-1].
+    for :func:`critical_speeds`; ``max_speed`` defaults to speeds[-1];
+    ``unstable``: what :func:`check_speed` says beyond ``max_speed`` when
+    that is the end of the stable range.
     """
 
     def __init__(self, speeds, frequencies_hz, mesh_hz_per_rad_s, harmonics, classes,
                  wave_numbers, phasing, warn_percent=10.0, error_percent=5.0, max_speed=None,
-                 hysteresis_percent=0.0):
+                 hysteresis_percent=0.0, unstable=None):
         self._spectra = spectra = _Spectra(speeds, frequencies_hz, classes, wave_numbers)
         self.c = float(mesh_hz_per_rad_s)
         self.harmonics = [int(k) for k in harmonics]
         self.warn_percent, self.error_percent = float(warn_percent), float(error_percent)
         self.hysteresis_percent = float(hysteresis_percent)
         self.max_speed = float(spectra.speeds[-1] if max_speed is None else max_speed)
+        self.unstable = unstable
         # excitable[row][harmonic index, mode], rigid modes never.
         excitable = np.moveaxis(spectra.excited(phasing, self.harmonics) & spectra.live, 1, 0)
         self._classes = spectra.classes.tolist()
@@ -345,7 +362,7 @@ class MarginTable:
         ``previous`` is the level of the speed before (for the hysteresis of
         :func:`margin_level`); OK for a first or a stale speed.
         """
-        speed = check_speed(speed, self.max_speed, source)
+        speed = check_speed(speed, self.max_speed, source, self.unstable)
         mesh = self.c * speed
         if speed == 0.0:
             return self._nothing(speed, mesh)
