@@ -78,8 +78,8 @@
     margin_error_percent: 5.0
     # deadband of the status: a WARN or ERROR clears only once the margin exceeds its threshold by this many points; unit %; range [0, 100]
     margin_hysteresis_percent: 1.0
-    # hardware_id of the resonance status on /diagnostics
-    diagnostic_hardware_id: planetary_gearbox
+    # hardware_id of the resonance status on /diagnostics; empty = the node's fully qualified name (e.g. /rig1/modal_node), distinct per rig
+    diagnostic_hardware_id: ''
     # read-only, set by model: the column order of the topic frequency_sensitivities (the continuous gearbox parameters of the model)
     sensitivity_parameters: [ring_mesh_stiffness, sun_mesh_stiffness, radial_mesh_stiffness, mesh_force, pressure_angle_deg, pin_stiffness, sun_support_stiffness, ring_radius, planet_radius, sun_radius, planet_mass, sun_mass, ring_inertia, planet_inertia, sun_inertia]
     # parameters fitted to the frequencies received on measured_frequencies, names of sensitivity_parameters; empty = no fitting

@@ -96,8 +96,8 @@
     margin_error_percent: 5.0
     # deadband of the status: a WARN or ERROR clears only once the margin exceeds its threshold by this many points; unit %; range [0, 100]
     margin_hysteresis_percent: 1.0
-    # hardware_id of the resonance status on /diagnostics
-    diagnostic_hardware_id: planetary_gearbox
+    # hardware_id of the resonance status on /diagnostics; empty = the node's fully qualified name (e.g. /rig1/modal_node), distinct per rig
+    diagnostic_hardware_id: ''
     # read-only, set by model: the column order of the topic frequency_sensitivities (the continuous gearbox parameters of the model)
     sensitivity_parameters: [carrier_mass, carrier_inertia_over_r2, ring_mass, ring_inertia_over_r2, sun_mass, sun_inertia_over_r2, planet_mass, planet_inertia_over_r2, sun_mesh_stiffness, ring_mesh_stiffness, sun_pressure_angle_deg, ring_pressure_angle_deg, planet_bearing_stiffness, carrier_bearing_stiffness, ring_bearing_stiffness, sun_bearing_stiffness, carrier_torsional_stiffness, ring_torsional_stiffness, sun_torsional_stiffness, carrier_radius, sun_base_radius, planet_base_radius, ring_base_radius]
     # parameters fitted to the frequencies received on measured_frequencies, names of sensitivity_parameters; empty = no fitting

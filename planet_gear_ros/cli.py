@@ -55,6 +55,8 @@ from planet_gear_ros.core.revision import compute_revision
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.spectrum import modal_analysis, UnstableError
 
+#: The node whose parameters and status the CLI reproduces (rcl's section rules,
+#: the default hardware_id).
 NODE = '/modal_node'
 
 
@@ -139,7 +141,7 @@ def _campbell(parameters, arguments):
         record_campbell(operation, arguments.out)
     if arguments.speed is not None:
         status = resonance_status(_speed_rad_s(arguments.speed, operation),
-                                  hardware_id=parameters.diagnostic_hardware_id)
+                                  hardware_id=parameters.diagnostic_hardware_id or NODE)
         if arguments.json:
             print(json.dumps({'level': status.level, 'level_name': LEVEL_NAMES[status.level],
                               'name': status.name, 'message': status.message,

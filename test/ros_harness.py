@@ -185,6 +185,8 @@ class OperationProbe(Probe):
         super().__init__(target, namespace)
         prefix = f'{namespace}/' if namespace else ''
         self.target = target
+        # The status is named by the node's fully qualified name without its leading slash.
+        self.status_name = f'{namespace.strip("/")}/{target}' if namespace else target
         self.critical = []
         self.statuses = []
         self.node.create_subscription(Float64MultiArray, f'{prefix}critical_speeds',
@@ -196,7 +198,7 @@ class OperationProbe(Probe):
 
     def _diagnostics(self, message):
         self.statuses += [s for s in message.status
-                          if s.name == f'{self.target}: resonance margin']
+                          if s.name == f'{self.status_name}: resonance margin']
 
     def send_speed(self, rad_s):
         """Publish one ``input_speed`` message."""

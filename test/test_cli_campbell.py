@@ -72,7 +72,7 @@ def test_cli_campbell_speed_prints_the_diagnostics_status():
     values = dict(line.strip().split(': ', 1) for line in lines[1:])
     assert float(values['separation margin (%)']) == pytest.approx(
         100 * (3000 - f13) / 3000, abs=1e-3)
-    assert values['hardware_id'] == 'planetary_gearbox'
+    assert values['hardware_id'] == '/modal_node'   # the node's fully qualified name
     run = _cli('--speed', '1000', '--json')
     status = json.loads(run.stdout)
     assert (status['level_name'], status['values']['nearest mode']) == ('OK', '4')

@@ -117,7 +117,7 @@ def test_levels_follow_the_separation_margin_of_the_critical_speeds(start, probe
         assert float(values['mesh frequency (Hz)']) == pytest.approx(Z_SUN * rpm / 60.0,
                                                                      rel=1e-5)
         assert status.name == 'modal_node: resonance margin'
-        assert status.hardware_id == 'planetary_gearbox'
+        assert status.hardware_id == '/modal_node'   # the default: its fully qualified name
         seen.add(level)
     assert seen == {OK, WARN, ERROR}
     rest = probe.status_after(lambda: probe.send_speed(0.0), _at(0.0), what='at rest')
@@ -298,13 +298,16 @@ def test_one_critical_speeds_message_per_accepted_request(start, probe):
     assert len(probe.critical) == len(probe.frequencies) == 3
 
 
-def test_topics_follow_the_namespace_and_diagnostics_is_absolute(start):
+def test_topics_and_status_follow_the_namespace_and_diagnostics_is_absolute(start):
     start('-r', '__ns:=/rig1')
     probe = OperationProbe(namespace='/rig1')
     try:
         status = probe.status_after(lambda: probe.send_speed(WORKED_EXAMPLE),
                                     _at(WORKED_EXAMPLE))
         assert status.level == ERROR
+        # Two rigs do not collide in diagnostic_aggregator: name and hardware_id hold the namespace.
+        assert status.name == 'rig1/modal_node: resonance margin'
+        assert status.hardware_id == '/rig1/modal_node'
         probe.spin_until(lambda: probe.critical, what='/rig1/critical_speeds')
         names = dict(probe.node.get_topic_names_and_types())
         assert '/rig1/critical_speeds' in names and '/diagnostics' in names

@@ -14,7 +14,11 @@ current revision (:mod:`planet_gear_ros.core.operation`):
   (:data:`SPEED_QOS`, which also matches reliable publishers);
 * publishes ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics``
   (absolute, as diagnostic_updater does) with one status
-  '<node name>: resonance margin', about once a second and at once when its
+  '<namespace>/<node name>: resonance margin' (the fully qualified name
+  without its leading slash: 'modal_node: resonance margin' outside a
+  namespace) whose hardware_id is ``diagnostic_hardware_id``, by default
+  the node's fully qualified name, so that two rigs in two namespaces do
+  not collide in diagnostic_aggregator, about once a second and at once when its
   level changes (a raised level clears past ``margin_hysteresis_percent``,
   so a hovering speed does not make it chatter); STALE after
   ``speed_timeout`` without a speed message;
@@ -156,7 +160,7 @@ class OperationMonitor:
         self._node = node
         self._submit_point = submit_point
         self._clock = clock
-        self._name = f'{node.get_name()}: {STATUS_NAME}'
+        self._name = f'{node.get_fully_qualified_name().lstrip("/")}: {STATUS_NAME}'
         self._revision = None
         self._joint = ''
         self._joint_subscription = None
@@ -283,7 +287,8 @@ class OperationMonitor:
         return self._margin.level if self._current(now) else STALE
 
     def _status(self, now):
-        hardware_id = self._revision.parameters.diagnostic_hardware_id
+        hardware_id = (self._revision.parameters.diagnostic_hardware_id
+                       or self._node.get_fully_qualified_name())
         last = self._last_message_s()
         # Once every speed is too old, the status is the one of the last message, marked stale.
         at = now if now - last <= self._timeout else last

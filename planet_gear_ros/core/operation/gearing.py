@@ -69,8 +69,9 @@ OPERATION_SCHEMA = (
     ParameterSpec('margin_hysteresis_percent', 'float', 1.0, '%', '', 0.0, 100.0, 'operation',
                   'deadband of the status: a WARN or ERROR clears only once the margin '
                   'exceeds its threshold by this many points'),
-    ParameterSpec('diagnostic_hardware_id', 'str', 'planetary_gearbox', '', '', None, None,
-                  'operation', 'hardware_id of the resonance status on /diagnostics'),
+    ParameterSpec('diagnostic_hardware_id', 'str', '', '', '', None, None,
+                  'operation', 'hardware_id of the resonance status on /diagnostics; empty = '
+                  "the node's fully qualified name (e.g. /rig1/modal_node), distinct per rig"),
 )
 
 
