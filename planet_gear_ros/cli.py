@@ -8,7 +8,10 @@ Commands
 spectrum
     Print the spectrum as a table, or as JSON with ``--json``; at the
     ``carrier_speed`` of a model that has one, when it is not 0, the
-    spectrum at that speed (frequencies |Im λ| / 2π).
+    spectrum at that speed (frequencies |Im λ| / 2π), its rigid motions
+    constrained out (class ``rigid``, JSON ``rigid_modes_removed``);
+    ``--unconstrained``: the papers' equation as printed, rigid motions kept
+    (each a real, divergent pair λ = ±a at 0 Hz).
 config
     Print the parameters as a ROS params file (config/gearbox.yaml), or with
     ``--markdown`` the schema as the README's table.
@@ -47,7 +50,8 @@ from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LE
                                                         resonance_status)
 from planet_gear_ros.core.operation.resonance import SpeedError
 from planet_gear_ros.core.parameters import Parameters, specs_of
-from planet_gear_ros.core.gyroscopic import carrier_speed, spectrum_at_speed
+from planet_gear_ros.core.gyroscopic import (carrier_speed, spectrum_at_speed,
+                                            unconstrained_frequencies)
 from planet_gear_ros.core.params_file import (load_ros_yaml, parse_text, read_params_file,
                                               to_markdown_table, to_ros_yaml,
                                               unmatched_file_warning)
@@ -99,6 +103,9 @@ def _parser():
                         help='override one parameter (repeatable)')
     show = commands.add_parser('spectrum', parents=[common], help='print the spectrum')
     show.add_argument('--json', action='store_true', help='print JSON instead of a table')
+    show.add_argument('--unconstrained', action='store_true',
+                      help="at a carrier speed: the papers' equation, rigid motions not "
+                      'constrained out')
     config = commands.add_parser('config', parents=[common],
                                  help='print the parameters as a ROS params file')
     config.add_argument('--markdown', action='store_true',
@@ -170,6 +177,23 @@ def _campbell(parameters, arguments):
                              f'{limit.summary} ({limit.message})', parameters.max_input_speed)
 
 
+def _unconstrained(parameters, as_json):
+    """Print the papers' spectrum at speed, the rigid motions kept (``spectrum --unconstrained``)."""
+    speed = carrier_speed(parameters)
+    frequencies, rates = unconstrained_frequencies(parameters)
+    if as_json:
+        print(json.dumps({'carrier_speed': speed, 'frequencies_hz': frequencies.tolist(),
+                          'real_eigenvalues': rates.tolist(), 'rigid_modes_removed': 0},
+                         indent=2))
+        return
+    print(f'# at carrier speed {speed:g} rad/s ({speed * 30 / math.pi:.6g} rpm), the papers\' '
+          'equation unconstrained; real pairs lambda = +-'
+          f'{", ".join(f"{a:.6g}" for a in rates) or "none"} 1/s (rigid motions, 0 Hz)')
+    print(f'{"#":>3}  {"frequency / Hz":>14}')
+    for number, frequency in enumerate(frequencies, 1):
+        print(f'{number:>3}  {frequency:>14.2f}')
+
+
 def main(argv=None):
     """Run the command line; return the exit status."""
     parser = _parser()
@@ -187,6 +211,8 @@ def main(argv=None):
             _campbell(parameters, arguments)
         elif arguments.command in cli_design.COMMANDS:
             cli_design.COMMANDS[arguments.command](parameters, arguments)
+        elif arguments.unconstrained and carrier_speed(parameters) != 0.0:
+            _unconstrained(parameters, arguments.json)
         else:
             speed = carrier_speed(parameters)
             result = (spectrum_at_speed(parameters) if speed != 0.0

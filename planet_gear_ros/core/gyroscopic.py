@@ -26,8 +26,8 @@ The constraint changes the rest of the spectrum too: the rigid motion is
 coupled to the elastic ones through G and K_Ω, so the constrained spectrum
 is not the one of the papers' full equation (which keeps the divergent
 pair): 1.5 % apart at Ω = 3000 rad/s for N = 4 in the 1999 example.
-``rigid_motions_at_speed: keep`` solves the papers' equation unconstrained
-(:func:`papers_frequencies_at_speed`).
+:func:`unconstrained_frequencies` (CLI ``spectrum --unconstrained``) solves
+the papers' equation as printed, the divergent pair included.
 
 **Stability.** Per symmetry block (:mod:`.speed_blocks`): positive
 definite K̃(Ω) is stable for any G (Thomson-Tait); otherwise divergence or
@@ -46,15 +46,16 @@ import numpy as np
 
 from planet_gear_ros.core.batch import frequencies
 from planet_gear_ros.core.formulations import CLASSES
-from planet_gear_ros.core.speed_blocks import (SpeedProblem, TWO_PI, UnstableAtSpeedError,
-                                               within_blocks)
+from planet_gear_ros.core.speed_blocks import (SpeedProblem, STABILITY_TOLERANCE, TWO_PI,
+                                               UnstableAtSpeedError, within_blocks)
 from planet_gear_ros.core.spectrum import (_cluster_basis, _shares, _wave_numbers, Cluster,
                                            cluster_runs, PURE_CLASS_FRACTION, Spectrum)
 
 _CLASS_NAMES = np.array(CLASSES + ('mixed', 'rigid'))
 
 __all__ = ['SpeedProblem', 'SpeedSpectrum', 'UnstableAtSpeedError', 'carrier_speed',
-           'frequencies_at_speed', 'spectrum_at_speed', 'speed_problem']
+           'frequencies_at_speed', 'spectrum_at_speed', 'speed_problem',
+           'unconstrained_frequencies']
 
 
 @dataclasses.dataclass(frozen=True)
@@ -246,3 +247,58 @@ def frequencies_at_speed(parameters, speeds, classes=False):
             continue
         result[row] = lam.imag / TWO_PI
     return (result, labels[..., 0], labels[..., 1]) if classes else result
+
+
+def unconstrained_frequencies(parameters, speed=None):
+    """
+    The papers' equation at carrier speed, its rigid motions kept (not constrained out).
+
+    M q'' + Ω G q' + (K - Ω² K_Ω) q = 0 of the whole model in first-order
+    form, one dense eigensolve. A rigid motion turns into a real pair
+    λ = ±a (a ≈ Ω sqrt(rᵀ K_Ω r / rᵀ M r) for small Ω), reported as a
+    0 Hz frequency and its a; its coupling to the elastic modes through G
+    and K_Ω stays in, so the other frequencies are the papers' (they differ
+    from :func:`spectrum_at_speed`'s where a block holds a rigid motion:
+    1.5 % at Ω = 3000 rad/s for N = 4 in the 1999 example).
+
+    Parameters
+    ----------
+    parameters : Parameters
+        Validated parameter set.
+    speed : float, optional
+        Carrier speed Ω in rad/s; default the parameter set's own.
+
+    Returns
+    -------
+    frequencies_hz : ndarray, shape (n,)
+        |Im λ| / 2π, one per pair, ascending; 0 for each real pair.
+    real_eigenvalues : ndarray, shape (r,)
+        a > 0 of each real pair ±a in 1/s (0 at rest), descending.
+
+    Raises
+    ------
+    UnstableAtSpeedError
+        For flutter (a complex λ with Re λ > 0).
+
+    """
+    speed = carrier_speed(parameters) if speed is None else float(speed)
+    model = parameters.formulation.model(parameters)
+    mass = model.mass_diagonal
+    n = len(mass)
+    zero = np.zeros((n, n))
+    stiffness = model.stiffness - speed * speed * (
+        zero if model.centripetal is None else model.centripetal)
+    damping = speed * (zero if model.gyroscopic is None else model.gyroscopic)
+    state = np.block([[zero, np.eye(n)], [-stiffness / mass[:, None], -damping / mass[:, None]]])
+    lam, vectors = np.linalg.eig(state)
+    threshold = STABILITY_TOLERANCE * np.abs(lam).max()
+    real = np.abs(lam.imag) <= threshold
+    growing = np.flatnonzero(~real & (lam.real > threshold))
+    if len(growing):
+        growing = growing[np.argsort(-lam.real[growing], kind='stable')]
+        raise UnstableAtSpeedError(speed, 'flutter', lam[growing], vectors[:n, growing],
+                                   model.dof_labels, threshold)
+    pairs = int(real.sum()) // 2
+    frequencies = np.concatenate([np.zeros(pairs), np.sort(lam.imag[lam.imag > threshold])])
+    rates = np.sort(np.abs(lam.real[real]))[::-1][:pairs]
+    return frequencies / TWO_PI, rates
