@@ -164,7 +164,7 @@ def _campbell(parameters, arguments):
     else:
         g, records = operation.gearing, operation.critical_speeds
         excited = sum(not r.suppressed for r in records)
-        top = parameters.max_input_speed * RPM_PER_RAD_S
+        top = operation.margins.max_speed * RPM_PER_RAD_S
         print(f'{g.driven} driven, {g.held} held: mesh frequency f_m = '
               f'{g.mesh_hz_per_rad_s:.6g} Hz per rad/s ({g.mesh_hz_per_rad_s / RPM_PER_RAD_S:.6g}'
               f' Hz per rpm); harmonics 1..{parameters.mesh_harmonics}; {len(records)} '
@@ -173,8 +173,9 @@ def _campbell(parameters, arguments):
         print(critical_speed_table(records, operation.stability_limit))
     if operation.stability_limit is not None:
         limit = operation.stability_limit
-        raise ParameterError('max_input_speed', f'must stay below the first unstable speed: '
-                             f'{limit.summary} ({limit.message})', parameters.max_input_speed)
+        raise ParameterError('max_input_speed', 'must stay below the first unstable speed, '
+                             f'{limit.speed:.6g} rad/s ({limit.speed * RPM_PER_RAD_S:.6g} rpm)'
+                             f': {limit.message}', parameters.max_input_speed)
 
 
 def _unconstrained(parameters, as_json):

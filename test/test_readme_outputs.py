@@ -47,3 +47,36 @@ def test_readme_output_is_what_the_command_prints(command, shown, tmp_path):
                             cwd=tmp_path, timeout=300)
     assert result.returncode == 0, result.stderr
     assert result.stdout.splitlines() == shown
+
+
+def _normalised(text):
+    return ' '.join(text.replace('`', '').split())
+
+
+def test_readme_quotes_the_unstable_range_as_the_cli_prints_it():
+    command = ('python -m planet_gear_ros campbell --params config/lin_parker_1999.yaml '
+               '--set max_input_speed=50000')
+    readme = (ROOT / 'README.md').read_text(encoding='utf-8')
+    assert command in readme
+    result = subprocess.run([sys.executable, *shlex.split(command)[1:]], capture_output=True,
+                            text=True, cwd=ROOT, timeout=300)
+    assert result.returncode == 2
+    text = _normalised(readme)
+    assert _normalised(result.stdout.splitlines()[-1]) in text
+    error = [line for line in result.stderr.splitlines() if line.startswith('error:')][0]
+    # Quoted up to the count of growing eigenvalues, then '(...)'.
+    assert _normalised(error[:error.index(' (2 growing')]) in text
+    critical = len(result.stdout.splitlines()) - 3   # header, table head, the UNSTABLE line
+    assert f'prints the {critical} critical speeds below it' in text
+
+
+def test_readme_echo_of_latched_topics_gets_them_on_jazzy():
+    """Any QoS flag starts from the best-effort sensor profile, which gets no latched message."""
+    readme = (ROOT / 'README.md').read_text(encoding='utf-8')
+    echoes = [line for line in readme.splitlines() if line.startswith('ros2 topic echo')]
+    latched = [line for line in echoes if '--qos-durability transient_local' in line]
+    assert len(latched) >= 4
+    for line in latched:
+        assert '--qos-reliability reliable' in line, line
+    for topic in ('/fit_result', '/frequency_sensitivities', '/critical_speeds'):
+        assert any(topic in line and '--full-length' in line for line in latched), topic
