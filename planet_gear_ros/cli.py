@@ -51,7 +51,7 @@ from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LE
 from planet_gear_ros.core.operation.resonance import SpeedError
 from planet_gear_ros.core.parameters import Parameters, specs_of
 from planet_gear_ros.core.gyroscopic import (carrier_speed, spectrum_at_speed,
-                                            unconstrained_frequencies)
+                                             unconstrained_frequencies)
 from planet_gear_ros.core.params_file import (load_ros_yaml, parse_text, read_params_file,
                                               to_markdown_table, to_ros_yaml,
                                               unmatched_file_warning)
@@ -179,7 +179,7 @@ def _campbell(parameters, arguments):
 
 
 def _unconstrained(parameters, as_json):
-    """Print the papers' spectrum at speed, the rigid motions kept (``spectrum --unconstrained``)."""
+    """Print the papers' spectrum at speed, rigid motions kept (``spectrum --unconstrained``)."""
     speed = carrier_speed(parameters)
     frequencies, rates = unconstrained_frequencies(parameters)
     if as_json:

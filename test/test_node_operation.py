@@ -305,7 +305,7 @@ def test_topics_and_status_follow_the_namespace_and_diagnostics_is_absolute(star
         status = probe.status_after(lambda: probe.send_speed(WORKED_EXAMPLE),
                                     _at(WORKED_EXAMPLE))
         assert status.level == ERROR
-        # Two rigs do not collide in diagnostic_aggregator: name and hardware_id hold the namespace.
+        # Two rigs do not collide in diagnostic_aggregator: name and hardware_id name the rig.
         assert status.name == 'rig1/modal_node: resonance margin'
         assert status.hardware_id == '/rig1/modal_node'
         probe.spin_until(lambda: probe.critical, what='/rig1/critical_speeds')

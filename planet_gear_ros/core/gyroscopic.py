@@ -14,8 +14,9 @@ modes complex: q(t) = Re(φ e^{λ t}).
 with k_su = k_cu = 0) are removed from the problem: z is kept orthogonal to
 them in the mass norm, and they are reported first, at exactly 0 Hz, of
 class ``'rigid'`` (``SpeedSpectrum.rigid_count`` of them, JSON
-``rigid_modes_removed``). They must be: linearised about the steady rotation, a rigid rotation r feels
--Ω² K_Ω but no spring, so it becomes a real, divergent pair
+``rigid_modes_removed``). They must be: linearised about the steady
+rotation, a rigid rotation r feels -Ω² K_Ω but no spring, so it becomes a
+real, divergent pair
 λ = ±Ω sqrt(rᵀ K_Ω r / rᵀ M r) (0.42 Ω for the N = 3 example) — the linear
 model lacks the steady centrifugal preload of the planet bearings that
 balances it in the real gearbox, so this is an artefact, not a vibration

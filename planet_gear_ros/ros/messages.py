@@ -72,15 +72,16 @@ def modes_message(spectrum):
     return array_message(spectrum.modes.ravel().tolist(), [('dof', dofs), ('mode', modes)])
 
 
-def critical_speeds_message(records):
+def critical_speeds_message(records, stability_limit=None):
     """
     Float64MultiArray of critical speeds, one row of CRITICAL_SPEED_COLUMNS each.
 
     Dimensions ``critical_speed`` (rows) and the column names joined by
     commas (7 columns); layout of
-    :func:`~planet_gear_ros.core.operation.diagnostics.critical_speed_rows`.
+    :func:`~planet_gear_ros.core.operation.diagnostics.critical_speed_rows`
+    (a last row marks a ``stability_limit``).
     """
-    data, dims = critical_speed_rows(records)
+    data, dims = critical_speed_rows(records, stability_limit)
     return array_message(data, [(label, size) for label, size, _ in dims])
 
 

@@ -46,14 +46,13 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from planet_gear_ros.core.operation.diagnostics import (critical_speed_rows,
-                                                        critical_speed_table, PublishPolicy,
+from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, PublishPolicy,
                                                         rejected_status, resonance_status,
                                                         stability_values, stale_status,
                                                         STATUS_NAME)
 from planet_gear_ros.core.operation.resonance import (OK, SpeedError, speed_from_joint_state,
                                                       STALE, WARN)
-from planet_gear_ros.ros.messages import array_message, create_output_publisher
+from planet_gear_ros.ros.messages import critical_speeds_message, create_output_publisher
 from rclpy.qos import (DurabilityPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
 from sensor_msgs.msg import JointState
@@ -185,8 +184,7 @@ class OperationMonitor:
         """Publish the critical speeds of ``revision``, log them and use its margins from now."""
         p, records = revision.parameters, revision.operation.critical_speeds
         limit = revision.operation.stability_limit
-        data, dims = critical_speed_rows(records, limit)
-        self._critical.publish(array_message(data, [(label, size) for label, size, _ in dims]))
+        self._critical.publish(critical_speeds_message(records, limit))
         self._node.get_logger().info(
             f'revision {revision.number}: {len(records)} critical speeds of harmonics '
             f'1..{p.mesh_harmonics} in [0, {p.max_input_speed:g}] rad/s\n'

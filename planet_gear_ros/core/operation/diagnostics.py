@@ -102,7 +102,8 @@ def rejected_status(error, last, name=STATUS_NAME, hardware_id=''):
     The level never drops below the last good one, so a bad sample does
     not hide a resonance.
     """
-    level = max(getattr(error, 'level', WARN), last.level if last is not None and last.level != STALE else OK)
+    least = getattr(error, 'level', WARN)
+    level = max(least, last.level if last is not None and last.level != STALE else OK)
     values = (last.values if last is not None else ()) + (('rejected', str(error)),)
     suffix = f'; last: {last.message}' if last is not None else ''
     return Status(level, name, f'speed rejected: {error}{suffix}', hardware_id, values)
