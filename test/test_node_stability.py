@@ -58,7 +58,7 @@ def _values(status):
 
 
 def _check_limit(probe, message, limit):
-    """The last row of critical_speeds marks the limit; a speed beyond it is an ERROR."""
+    """Check that critical_speeds' last row marks the limit and a speed beyond it is an ERROR."""
     rows = np.asarray(message.data).reshape(-1, COLUMNS)
     assert rows[-1].tolist() == [limit.speed, 0.0, 0.0, -2.0, -1.0, limit.frequency_hz, 0.0]
     assert np.all(rows[:-1, 0] <= limit.stable_speed) and np.all(rows[:-1, 1] >= 1)

@@ -252,7 +252,7 @@ def frequencies_at_speed(parameters, speeds, classes=False):
 
 def unconstrained_frequencies(parameters, speed=None):
     """
-    The papers' equation at carrier speed, its rigid motions kept (not constrained out).
+    Solve the papers' equation at carrier speed, its rigid motions kept (not constrained out).
 
     M q'' + Ω G q' + (K - Ω² K_Ω) q = 0 of the whole model in first-order
     form, one dense eigensolve. A rigid motion turns into a real pair

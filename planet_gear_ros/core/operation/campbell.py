@@ -360,7 +360,7 @@ def stability_limit(parameters, stable, unstable, carrier_ratio):
 
 def _stable_part(parameters, speeds, stable_speed, spectra, count, carrier_ratio, solver,
                  spectrum):
-    """The grid rows below the first unstable one, and the last stable speed appended."""
+    """Return the grid rows below the first unstable one, the last stable speed appended."""
     end = solver(parameters, np.array([carrier_ratio * stable_speed]), spectrum)
     rows = [getattr(spectra, name)[:count] for name in ('frequencies_hz', 'classes',
                                                         'wave_numbers')]
