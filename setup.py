@@ -68,7 +68,11 @@ setup(
         'Free-vibration spectrum of a four-planet gearbox after Půst, '
         'Pešek, Radolfová: ROS 2 node + Rerun'),
     license='Apache-2.0',
-    extras_require={'test': ['pytest']},
+    # The sweep's and the tolerance Monte Carlo's --workers/--scheduler and
+    # Parquet output; the node never imports them (pins: requirements.txt).
+    extras_require={'test': ['pytest'],
+                    'scale': ['dask[distributed]==2026.11.0', 'distributed==2026.11.0',
+                              'pyarrow==26.0.1']},
     cmdclass={'install_data': InstallData},
     entry_points={
         'console_scripts': [

@@ -52,11 +52,23 @@ def add_commands(commands, common):
     sweep.add_argument('--seed', metavar='S', default='0', help='seed of --random (default 0)')
     sweep.add_argument('--chunk', metavar='N', default=None,
                        help='designs per chunk (default 16384)')
-    sweep.add_argument('--out', metavar='FILE.csv', required=True, help="CSV file, '-' = stdout")
+    sweep.add_argument('--out', metavar='FILE', required=True,
+                       help="CSV file ('-' = stdout), or Parquet where it ends in .parquet")
     sweep.add_argument('--rerun', metavar='FILE.rrd',
                        help='also write a Rerun recording: frequencies over one parameter')
     sweep.add_argument('--rerun-axis', metavar='NAME',
                        help='the parameter plotted on the abscissa (default: first --vary)')
+    add_cluster_options(sweep)
+
+
+def add_cluster_options(parser):
+    """Add ``--workers`` and ``--scheduler`` (dask.distributed) to ``parser``."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument('--workers', metavar='N',
+                       help='solve the chunks on a local Dask cluster of N worker processes')
+    where.add_argument('--scheduler', metavar='ADDRESS',
+                       help='solve the chunks on the Dask cluster of this scheduler, '
+                            'e.g. tcp://10.0.0.5:8786')
 
 
 def _numbers(option, text, kind=float):
@@ -146,8 +158,7 @@ def fit(parameters, arguments):
 
 
 def sweep(parameters, arguments):
-    """Run the sweep to ``--out`` (CSV) and ``--rerun``; report the counts on stderr."""
-    from planet_gear_ros.core.batch import sweep as solve_batch
+    """Run the sweep to ``--out`` (CSV or Parquet) and ``--rerun``; report the counts on stderr."""
     from planet_gear_ros.core.design import sweep as design
     specs = design.sweep_specs(parameters)
     axes = design.parse_axes(arguments.vary, specs)
@@ -161,13 +172,9 @@ def sweep(parameters, arguments):
         raise ParameterError('--rerun-axis', 'must be one of the --vary parameters '
                              f'({", ".join(axis.name for axis in axes)})', plotted)
     modes = design.mode_count(parameters, axes)
-    total = design.design_count(axes, random)
-
-    def solve(columns):
-        return solve_batch(columns, base=parameters)
+    job = design.SweepJob(tuple(axes), parameters, random, seed, chunk)
     with contextlib.ExitStack() as stack:
-        stream = stack.enter_context(_output(arguments.out, '--out'))
-        writers = [design.CsvWriter(stream, axes, modes)]
+        writers = [_sweep_writer(stack, arguments.out, axes, modes)]
         plot = None
         if arguments.rerun:
             from planet_gear_ros.rerun_output import sweep as plots
@@ -179,15 +186,41 @@ def sweep(parameters, arguments):
             plot = plots.SweepPlot(rr, recording, axes, plotted, specs, modes,
                                    random=random is not None)
             writers.append(plot)
-        with _progress(total) as bar:
-            counts = design.run(axes, solve, writers, random=random, seed=seed,
-                                chunk_size=chunk, progress=bar)
+        solved = stack.enter_context(solved_chunks(job, arguments))
+        with _progress(job.designs) as bar:
+            counts = design.write_chunks(solved, writers, progress=bar)
         if plot is not None:
             plot.finish(counts, f'{parameters.formulation.title}; other parameters as given '
                                 '(--params, --set)')
     print(f'{counts["rows"]} designs, {counts["valid"]} valid, {counts["stable"]} stable: '
           f'{arguments.out}' + (f', {arguments.rerun}' if arguments.rerun else ''),
           file=sys.stderr)
+
+
+def _sweep_writer(stack, path, axes, modes):
+    """The writer of ``--out``: Parquet by its suffix, else CSV."""
+    from planet_gear_ros.core.design import sweep as design
+    if path.lower().endswith('.parquet'):
+        from planet_gear_ros.core.design.parquet import ParquetWriter
+        return stack.enter_context(ParquetWriter(path, axes, modes))
+    return design.CsvWriter(stack.enter_context(_output(path, '--out')), axes, modes)
+
+
+@contextlib.contextmanager
+def solved_chunks(job, arguments):
+    """
+    Yield the iterator of ``job``'s solved chunks, in order: here or on Dask.
+
+    ``--workers N`` starts a local cluster, ``--scheduler ADDRESS`` joins one;
+    neither: this process, without importing dask.
+    """
+    if arguments.workers is None and arguments.scheduler is None:
+        yield (job.solve(number) for number in range(job.chunks))
+        return
+    from planet_gear_ros.core.design import distributed
+    workers = None if arguments.workers is None else _integer('--workers', arguments.workers, 1)
+    with distributed.client(workers, arguments.scheduler) as connection:
+        yield distributed.solved_in_order(connection, job)
 
 
 def _progress(total):

@@ -28,6 +28,7 @@ so memory stays that of one chunk whatever the number of designs.
 
 import dataclasses
 import math
+import typing
 
 import numpy as np
 
@@ -240,17 +241,91 @@ def grid_chunks(axes, chunk_size=CHUNK, start=0, stop=None):
         yield indices, {axis.name: axis.at(d) for axis, d in zip(axes, digits)}
 
 
-def random_chunks(axes, count, seed, chunk_size=CHUNK):
-    """Yield ``count`` random designs in chunks (as :func:`grid_chunks`)."""
+def _uniform_stream(seed, axis, first):
+    """The uniform numbers of axis ``axis`` from design ``first`` on (PCG64 jumps ahead)."""
+    generator = np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(axis,)))
+    # One 64-bit draw per double: design i is draw i of its axis's stream.
+    return np.random.Generator(generator.advance(first))
+
+
+def random_chunks(axes, count, seed, chunk_size=CHUNK, start=0, stop=None):
+    """Yield random designs ``start``..``stop`` - 1 of ``count`` in chunks (as :func:`grid_chunks`)."""
     if count < 1:
         raise ParameterError('--random', f'COUNT must be at least 1 (got {count})')
-    streams = [np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))
-               for i in range(len(axes))]
-    for first in range(0, count, chunk_size):
-        size = min(chunk_size, count - first)
+    stop = count if stop is None else min(stop, count)
+    streams = [_uniform_stream(seed, i, start) for i in range(len(axes))]
+    for first in range(start, stop, chunk_size):
+        size = min(chunk_size, stop - first)
         columns = {axis.name: axis.sample(stream.random(size))
                    for axis, stream in zip(axes, streams)}
         yield np.arange(first, first + size, dtype=np.int64), columns
+
+
+class ChunkResult(typing.NamedTuple):
+    """What the writers take of a solved chunk (a :class:`~planet_gear_ros.core.batch.Sweep`)."""
+
+    frequencies_hz: np.ndarray
+    valid: np.ndarray
+    stable: np.ndarray
+    invalid_parameter: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepJob:
+    """
+    A sweep as independent tasks: chunk ``number`` is computed from its number alone.
+
+    Picklable (a Dask task): the same chunk gives the same bits wherever it
+    is solved, in this process or on a worker of a cluster.
+
+    Attributes
+    ----------
+    axes : tuple of Axis
+    base : Parameters
+        Values of the parameters that are not swept.
+    random : int or None
+        Number of random designs instead of the grid.
+    seed : int
+    chunk_size : int
+
+    """
+
+    axes: tuple
+    base: object
+    random: object = None
+    seed: int = 0
+    chunk_size: int = CHUNK
+
+    def __post_init__(self):
+        """Check the chunk size (``--chunk``)."""
+        if self.chunk_size < 1:
+            raise ParameterError('--chunk', f'must be at least 1 (got {self.chunk_size})')
+
+    @property
+    def designs(self):
+        """Return the number of designs."""
+        return design_count(self.axes, self.random)
+
+    @property
+    def chunks(self):
+        """Return the number of chunks."""
+        return -(-self.designs // self.chunk_size)
+
+    def chunk(self, number):
+        """Return ``(indices, columns)`` of chunk ``number``."""
+        first = number * self.chunk_size
+        stop = first + self.chunk_size
+        if self.random is None:
+            return next(grid_chunks(self.axes, self.chunk_size, first, stop))
+        return next(random_chunks(self.axes, self.random, self.seed, self.chunk_size, first, stop))
+
+    def solve(self, number):
+        """Return ``(indices, columns, ChunkResult)`` of chunk ``number``."""
+        from planet_gear_ros.core.batch import sweep as solve_batch
+        indices, columns = self.chunk(number)
+        result = solve_batch(columns, base=self.base)
+        return indices, columns, ChunkResult(result.frequencies_hz, result.valid, result.stable,
+                                             result.invalid_parameter)
 
 
 def sweep_specs(parameters):
@@ -346,9 +421,22 @@ def run(axes, solve, writers, *, random=None, seed=0, chunk_size=CHUNK, progress
         raise ParameterError('--chunk', f'must be at least 1 (got {chunk_size})')
     chunks = (grid_chunks(axes, chunk_size) if random is None
               else random_chunks(axes, random, seed, chunk_size))
+    return write_chunks(((indices, columns, solve(columns)) for indices, columns in chunks),
+                        writers, progress)
+
+
+def write_chunks(solved, writers, progress=None):
+    """
+    Hand solved chunks ``(indices, columns, result)``, in order, to the writers.
+
+    Returns
+    -------
+    dict
+        ``rows``, ``valid`` and ``stable`` counts.
+
+    """
     counts = {'rows': 0, 'valid': 0, 'stable': 0}
-    for indices, columns in chunks:
-        result = solve(columns)
+    for indices, columns, result in solved:
         for writer in writers:
             writer.write(indices, columns, result)
         counts['rows'] += len(indices)

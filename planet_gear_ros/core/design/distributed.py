@@ -1,0 +1,115 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+Independent tasks on a Dask cluster (``dask.distributed``), results in task order.
+
+A job is any picklable object with ``chunks`` (the number of tasks) and
+``solve(number)``, whose result depends on ``number`` alone (a
+:class:`~.sweep.SweepJob`, a :class:`~.tolerance.ToleranceJob`). Task
+``number`` runs once per attempt on whichever worker the scheduler picks;
+a worker that dies takes its running tasks with it and the scheduler runs
+them again elsewhere (``distributed.scheduler.allowed-failures``). Results
+are handed on in the order of their numbers, each exactly once, so the
+output is the single-process one bit for bit. At most ``window`` results
+wait for their turn: memory stays a few chunks per worker, whatever the
+number of designs.
+
+Imported only by the command line's ``--workers`` / ``--scheduler`` paths
+(dask is an optional dependency: the node never imports it).
+"""
+
+import contextlib
+import logging
+import uuid
+
+from planet_gear_ros.core.schema import ParameterError
+
+#: Seconds to wait for a scheduler given by ``--scheduler``.
+CONNECT_TIMEOUT_S = 5.0
+
+
+@contextlib.contextmanager
+def client(workers=None, scheduler=None, *, processes=True, timeout_s=CONNECT_TIMEOUT_S):
+    """
+    Yield a ``distributed.Client``: of a new LocalCluster or of ``scheduler``.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Workers of a new local cluster (one thread each: the solver is numpy
+        on small matrices, a process per core scales best).
+    scheduler : str, optional
+        Address of a running scheduler, e.g. ``tcp://10.0.0.5:8786``.
+    processes : bool
+        Local workers as processes (else threads of this process: tests).
+    timeout_s : float
+        Longest wait for ``scheduler`` to answer.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``--scheduler`` when nobody answers there within ``timeout_s``,
+        ``--workers`` for a count below 1.
+
+    """
+    from dask.distributed import Client, LocalCluster
+    if scheduler is not None:
+        try:
+            connection = Client(scheduler, timeout=timeout_s, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as error:
+            reason = str(error).splitlines()[0] if str(error) else type(error).__name__
+            raise ParameterError('--scheduler', f'no Dask scheduler answers at {scheduler} '
+                                 f'within {timeout_s:g} s ({reason})') from None
+        with connection:
+            yield connection
+        return
+    if workers is None or workers < 1:
+        raise ParameterError('--workers', f'must be at least 1 (got {workers})')
+    # Loopback only (threads talk in-process): a local cluster is nobody else's.
+    where = {'host': '127.0.0.1'} if processes else {}
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes,
+                           dashboard_address=None, silence_logs=logging.ERROR, **where)
+    with cluster, Client(cluster, set_as_default=False) as connection:
+        yield connection
+
+
+def solved_in_order(connection, job, window=None):
+    """
+    Yield ``job.solve(number)`` for number = 0, 1, ..., run as tasks of ``connection``.
+
+    Parameters
+    ----------
+    connection : distributed.Client
+    job : object
+        With ``chunks`` and ``solve(number)`` (picklable).
+    window : int, optional
+        Most tasks submitted and not yet handed on (default: two per worker
+        thread, plus two).
+
+    """
+    from dask.distributed import as_completed
+    if window is None:
+        threads = sum(connection.nthreads().values()) or 1
+        window = 2 * threads + 2
+    tag = uuid.uuid4().hex[:8]
+    pending = iter(range(job.chunks))
+    waiting, numbers = {}, {}
+    running = as_completed(loop=connection.loop)
+
+    def submit():
+        number = next(pending, None)
+        if number is not None:
+            future = connection.submit(job.solve, number, key=f'chunk-{tag}-{number}',
+                                       pure=False)
+            numbers[future.key] = number
+            running.add(future)
+    for _ in range(window):
+        submit()
+    turn = 0
+    for future in running:
+        waiting[numbers.pop(future.key)] = future.result()
+        future.release()
+        while turn in waiting:
+            yield waiting.pop(turn)
+            turn += 1
+            submit()

@@ -1,0 +1,112 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+Columnar results: a Parquet file per run, a row group per chunk (zstd).
+
+The columns of the sweep's CSV (:func:`~.sweep.csv_header`) with their
+types: ``index`` int64, the swept values int64 (integer axes) or float64,
+``valid`` and ``stable`` bool, ``invalid_parameter`` string and
+``f1_hz ... f<n>_hz`` float64, null where the CSV has an empty cell
+(padding, designs that are not stable). Readable by pandas, polars, DuckDB.
+Imported only where ``--out`` ends in ``.parquet`` (pyarrow is optional).
+"""
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from planet_gear_ros.core.design.sweep import csv_header
+from planet_gear_ros.core.schema import ParameterError
+
+SUFFIX = '.parquet'
+COMPRESSION = 'zstd'
+
+
+def is_parquet(path):
+    """Return True where ``path`` names a Parquet file (by its suffix)."""
+    return str(path).lower().endswith(SUFFIX)
+
+
+def sweep_schema(axes, modes):
+    """Return the ``pyarrow.Schema`` of a sweep's columns."""
+    names = csv_header(axes, modes)
+    swept = [pa.int64() if axis.integer else pa.float64() for axis in axes]
+    types = [pa.int64()] + swept + [pa.bool_(), pa.bool_(), pa.string()] + [pa.float64()] * modes
+    return pa.schema(list(zip(names, types)))
+
+
+class TableWriter:
+    """
+    A Parquet file written one row group at a time (``write_table``), closed by ``close``.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``option`` when the file cannot be written.
+
+    """
+
+    def __init__(self, path, schema, option='--out'):
+        """Create ``path`` (overwritten) for rows of ``schema``."""
+        self.path, self.option = path, option
+        try:
+            self.writer = pq.ParquetWriter(path, schema, compression=COMPRESSION)
+        except OSError as error:
+            raise ParameterError(option, f'cannot write {path}: {error}') from None
+        self.schema = schema
+
+    def write_table(self, arrays):
+        """Append one row group of ``arrays`` (in schema order)."""
+        try:
+            self.writer.write_table(pa.Table.from_arrays(arrays, schema=self.schema))
+        except OSError as error:
+            raise ParameterError(self.option, f'cannot write {self.path}: {error}') from None
+
+    def close(self):
+        """Write the footer."""
+        self.writer.close()
+
+    def __enter__(self):
+        """Return self."""
+        return self
+
+    def __exit__(self, *exc):
+        """Close the file."""
+        self.close()
+
+
+def float_column(values):
+    """Return a float64 column, NaN as null."""
+    values = np.ascontiguousarray(values, dtype=float)
+    return pa.array(values, type=pa.float64(), mask=np.isnan(values))
+
+
+class ParquetWriter(TableWriter):
+    """
+    The rows of a sweep (the CSV writer's ``write(indices, columns, result)``).
+
+    One row group per chunk: memory of one chunk, and a reader can skip
+    row groups by their index statistics.
+    """
+
+    def __init__(self, path, axes, modes, option='--out'):
+        """Create ``path`` for the columns of ``axes`` and ``modes`` frequencies."""
+        super().__init__(path, sweep_schema(axes, modes), option)
+        self.axes, self.modes = list(axes), modes
+
+    def write(self, indices, columns, result):
+        """Append one solved chunk as a row group."""
+        f = np.asarray(result.frequencies_hz, dtype=float)
+        if f.shape[1] > self.modes:
+            raise ValueError(f'modes {self.modes} is less than the {f.shape[1]} modes '
+                             'the solver returned')
+        swept = [pa.array(np.asarray(columns[axis.name],
+                                     dtype=np.int64 if axis.integer else float))
+                 for axis in self.axes]
+        frequencies = [float_column(f[:, i]) if i < f.shape[1]
+                       else pa.nulls(len(indices), pa.float64()) for i in range(self.modes)]
+        self.write_table([pa.array(np.asarray(indices, dtype=np.int64))] + swept + [
+            pa.array(np.asarray(result.valid, dtype=bool)),
+            pa.array(np.asarray(result.stable, dtype=bool)),
+            pa.array(np.asarray(result.invalid_parameter).astype(str), type=pa.string()),
+        ] + frequencies)
