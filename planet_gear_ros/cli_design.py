@@ -198,7 +198,7 @@ def sweep(parameters, arguments):
 
 
 def _sweep_writer(stack, path, axes, modes):
-    """The writer of ``--out``: Parquet by its suffix, else CSV."""
+    """Return the writer of ``--out``: Parquet by its suffix, else CSV."""
     from planet_gear_ros.core.design import sweep as design
     if path.lower().endswith('.parquet'):
         from planet_gear_ros.core.design.parquet import ParquetWriter

@@ -241,9 +241,10 @@ def grid_chunks(axes, chunk_size=CHUNK, start=0, stop=None):
         yield indices, {axis.name: axis.at(d) for axis, d in zip(axes, digits)}
 
 
-def _uniform_stream(seed, axis, first):
-    """The uniform numbers of axis ``axis`` from design ``first`` on (PCG64 jumps ahead)."""
-    generator = np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(axis,)))
+def uniform_stream(seed, key, first):
+    """Return the uniform stream ``key`` (an int or tuple) from draw ``first`` on (PCG64 jumps)."""
+    key = key if isinstance(key, tuple) else (key,)
+    generator = np.random.PCG64(np.random.SeedSequence(seed, spawn_key=key))
     # One 64-bit draw per double: design i is draw i of its axis's stream.
     return np.random.Generator(generator.advance(first))
 
@@ -253,7 +254,7 @@ def random_chunks(axes, count, seed, chunk_size=CHUNK, start=0, stop=None):
     if count < 1:
         raise ParameterError('--random', f'COUNT must be at least 1 (got {count})')
     stop = count if stop is None else min(stop, count)
-    streams = [_uniform_stream(seed, i, start) for i in range(len(axes))]
+    streams = [uniform_stream(seed, i, start) for i in range(len(axes))]
     for first in range(start, stop, chunk_size):
         size = min(chunk_size, stop - first)
         columns = {axis.name: axis.sample(stream.random(size))
