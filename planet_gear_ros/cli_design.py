@@ -1,7 +1,8 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-The design commands of the command line: ``sensitivity``, ``fit``, ``sweep``.
+The design commands of the command line: ``sensitivity``, ``fit``, ``sweep`` (and
+``tolerance``, :mod:`.cli_tolerance`).
 
 Registered by :mod:`planet_gear_ros.cli`; every option error is a
 ParameterError naming the option and the rule (one line, exit status 2).
@@ -11,6 +12,7 @@ import contextlib
 import json
 import sys
 
+from planet_gear_ros import cli_tolerance
 from planet_gear_ros.core.params_file import to_ros_yaml
 from planet_gear_ros.core.schema import ParameterError
 
@@ -19,7 +21,7 @@ QUANTITY_UNITS = {'frequency': 'df/dp in Hz per unit of p',
 
 
 def add_commands(commands, common):
-    """Add the parsers of ``sensitivity``, ``fit`` and ``sweep`` to ``commands``."""
+    """Add the parsers of ``sensitivity``, ``fit``, ``sweep`` and ``tolerance`` to ``commands``."""
     show = commands.add_parser('sensitivity', parents=[common],
                                help='exact df/dp of every mode for every continuous parameter')
     show.add_argument('--json', action='store_true',
@@ -59,6 +61,7 @@ def add_commands(commands, common):
     sweep.add_argument('--rerun-axis', metavar='NAME',
                        help='the parameter plotted on the abscissa (default: first --vary)')
     add_cluster_options(sweep)
+    cli_tolerance.add_command(commands, common, add_cluster_options)
 
 
 def add_cluster_options(parser):
@@ -80,7 +83,7 @@ def _numbers(option, text, kind=float):
     return values
 
 
-def _integer(option, text, low):
+def integer(option, text, low):
     try:
         value = int(text)
     except ValueError:
@@ -162,9 +165,9 @@ def sweep(parameters, arguments):
     from planet_gear_ros.core.design import sweep as design
     specs = design.sweep_specs(parameters)
     axes = design.parse_axes(arguments.vary, specs)
-    random = None if arguments.random is None else _integer('--random', arguments.random, 1)
-    seed = _integer('--seed', arguments.seed, 0)
-    chunk = design.CHUNK if arguments.chunk is None else _integer('--chunk', arguments.chunk, 1)
+    random = None if arguments.random is None else integer('--random', arguments.random, 1)
+    seed = integer('--seed', arguments.seed, 0)
+    chunk = design.CHUNK if arguments.chunk is None else integer('--chunk', arguments.chunk, 1)
     if random is None:
         design.grid_size(axes)  # a continuous range without a count is refused here
     plotted = arguments.rerun_axis or axes[0].name
@@ -187,7 +190,7 @@ def sweep(parameters, arguments):
                                    random=random is not None)
             writers.append(plot)
         solved = stack.enter_context(solved_chunks(job, arguments))
-        with _progress(job.designs) as bar:
+        with progress(job.designs) as bar:
             counts = design.write_chunks(solved, writers, progress=bar)
         if plot is not None:
             plot.finish(counts, f'{parameters.formulation.title}; other parameters as given '
@@ -218,18 +221,19 @@ def solved_chunks(job, arguments):
         yield (job.solve(number) for number in range(job.chunks))
         return
     from planet_gear_ros.core.design import distributed
-    workers = None if arguments.workers is None else _integer('--workers', arguments.workers, 1)
+    workers = None if arguments.workers is None else integer('--workers', arguments.workers, 1)
     with distributed.client(workers, arguments.scheduler) as connection:
         yield distributed.solved_in_order(connection, job)
 
 
-def _progress(total):
-    """Return a tqdm bar over ``total`` designs on stderr when it is a terminal, else nothing."""
+def progress(total, unit=' designs'):
+    """Return a tqdm bar over ``total`` ``unit`` on stderr when it is a terminal, else nothing."""
     if not sys.stderr.isatty():
         return contextlib.nullcontext()
     import tqdm
-    return tqdm.tqdm(total=total, unit=' designs', unit_scale=True, file=sys.stderr,
+    return tqdm.tqdm(total=total, unit=unit, unit_scale=True, file=sys.stderr,
                      dynamic_ncols=True)
 
 
-COMMANDS = {'sensitivity': sensitivity, 'fit': fit, 'sweep': sweep}
+COMMANDS = {'sensitivity': sensitivity, 'fit': fit, 'sweep': sweep,
+            'tolerance': cli_tolerance.tolerance}

@@ -3,6 +3,8 @@
 """
 Columnar results: a Parquet file per run, a row group per chunk (zstd).
 
+The samples of a tolerance Monte Carlo: :func:`tolerance_schema`.
+
 The columns of the sweep's CSV (:func:`~.sweep.csv_header`) with their
 types: ``index`` int64, the swept values int64 (integer axes) or float64,
 ``valid`` and ``stable`` bool, ``invalid_parameter`` string and
@@ -110,3 +112,52 @@ class ParquetWriter(TableWriter):
             pa.array(np.asarray(result.stable, dtype=bool)),
             pa.array(np.asarray(result.invalid_parameter).astype(str), type=pa.string()),
         ] + frequencies)
+
+
+def tolerance_schema(job, modes):
+    """
+    Return the ``pyarrow.Schema`` of a tolerance Monte Carlo's samples.
+
+    ``index``; each toleranced value (``NAME``, or ``NAME_1 ... NAME_N`` per
+    planet); ``valid``, ``reason``; ``f1_hz ... f<n>_hz`` at rest and, with
+    a speed, ``f1_at_speed_hz ...``; ``excited_critical_in_range``;
+    ``margin_level`` (int8: 0 OK, 1 WARN, 2 ERROR, -1 no spectrum).
+    """
+    fields = [('index', pa.int64())]
+    for t in job.tolerances:
+        names = ([f'{t.name}_{i}' for i in range(1, job.base.planet_count + 1)]
+                 if t.per_planet else [t.name])
+        fields += [(name, pa.float64()) for name in names]
+    fields += [('valid', pa.bool_()), ('reason', pa.string())]
+    fields += [(f'f{i}_hz', pa.float64()) for i in range(1, modes + 1)]
+    if job.speed is not None:
+        fields += [(f'f{i}_at_speed_hz', pa.float64()) for i in range(1, modes + 1)]
+    fields += [('excited_critical_in_range', pa.bool_()), ('margin_level', pa.int8())]
+    return pa.schema(fields)
+
+
+class ToleranceWriter(TableWriter):
+    """The samples of a tolerance Monte Carlo, a row group per chunk (``write(chunk)``)."""
+
+    def __init__(self, path, job, modes, option='--out'):
+        """Create ``path`` for the samples of ``job`` with ``modes`` frequencies."""
+        super().__init__(path, tolerance_schema(job, modes), option)
+        self.job, self.modes = job, modes
+
+    def write(self, chunk):
+        """Append one :class:`~.tolerance.ToleranceChunk` as a row group."""
+        arrays = [pa.array(chunk.indices)]
+        for t in self.job.tolerances:
+            values = np.asarray(chunk.values[t.name], dtype=float)
+            arrays += ([pa.array(column) for column in values.T] if t.per_planet
+                       else [pa.array(values)])
+        arrays += [pa.array(chunk.valid), pa.array(chunk.reason.tolist(), type=pa.string())]
+        fields = ['frequencies_hz'] + (['frequencies_at_speed_hz']
+                                       if self.job.speed is not None else [])
+        for field in fields:
+            f = getattr(chunk, field)
+            arrays += [float_column(f[:, i]) if i < f.shape[1]
+                       else pa.nulls(len(chunk.indices), pa.float64())
+                       for i in range(self.modes)]
+        arrays += [pa.array(chunk.in_range), pa.array(chunk.level, type=pa.int8())]
+        self.write_table(arrays)
