@@ -194,3 +194,10 @@ def test_cli_refuses_a_csv_out_and_no_workers():
     assert run.returncode == 2 and '--out: must be a .parquet file' in run.stderr
     run = _cli('tolerance', '--tol', 'sun_mass=normal:1%', '--workers', '0')
     assert run.returncode == 2 and '--workers: must be an integer >= 1' in run.stderr
+
+
+def test_a_frequency_that_never_moves_is_one_bar():
+    from planet_gear_ros.rerun_output.tolerance import histogram
+    for value in (0.0, 5906.36):  # a rigid mode; a mode no tolerance reaches
+        counts, edges = histogram(np.full(50, value))
+        assert counts.sum() == 50 and counts[0] == 50 and edges[0] == value

@@ -52,7 +52,7 @@ def histogram(values, bins=BINS):
         return np.zeros(bins, dtype=np.int64), np.zeros(bins + 1)
     low, high = np.quantile(values, [0.005, 0.995])
     if high <= low:
-        high = low + max(abs(low) * 1e-9, 1e-12)
+        high = low + max(abs(low) * 1e-6, 1e-6)  # one value (a rigid mode): one bar
     counts, edges = np.histogram(np.clip(values, low, high), bins=bins, range=(low, high))
     return counts, edges
 

@@ -325,8 +325,9 @@ class SweepJob:
         from planet_gear_ros.core.batch import sweep as solve_batch
         indices, columns = self.chunk(number)
         result = solve_batch(columns, base=self.base)
+        # Names as objects: the empty name of a valid row pickles once, not 100 bytes a row.
         return indices, columns, ChunkResult(result.frequencies_hz, result.valid, result.stable,
-                                             result.invalid_parameter)
+                                             result.invalid_parameter.astype(object))
 
 
 def sweep_specs(parameters):
