@@ -198,6 +198,7 @@ def test_cli_refuses_a_csv_out_and_no_workers():
 
 def test_a_frequency_that_never_moves_is_one_bar():
     from planet_gear_ros.rerun_output.tolerance import histogram
-    for value in (0.0, 5906.36):  # a rigid mode; a mode no tolerance reaches
-        counts, edges = histogram(np.full(50, value))
-        assert counts.sum() == 50 and counts[0] == 50 and edges[0] == value
+    for value in (0.0, 2415.80218102):  # a rigid mode; a mode no tolerance reaches
+        values = value * (1 + 1e-13 * np.arange(50))  # equal up to rounding
+        counts, edges = histogram(values)
+        assert counts.sum() == 50 and counts[0] == 50 and edges[0] == pytest.approx(value, 1e-11)

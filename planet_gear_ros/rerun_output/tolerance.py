@@ -51,8 +51,10 @@ def histogram(values, bins=BINS):
     if values.size == 0:
         return np.zeros(bins, dtype=np.int64), np.zeros(bins + 1)
     low, high = np.quantile(values, [0.005, 0.995])
-    if high <= low:
-        high = low + max(abs(low) * 1e-6, 1e-6)  # one value (a rigid mode): one bar
+    width = max(abs(low) * 1e-6, 1e-6)
+    if high - low < 1e-3 * width:
+        # One value up to rounding (a rigid mode, a mode no tolerance moves): one bar.
+        high = low + width
     counts, edges = np.histogram(np.clip(values, low, high), bins=bins, range=(low, high))
     return counts, edges
 

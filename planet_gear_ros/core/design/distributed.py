@@ -65,10 +65,12 @@ def client(workers=None, scheduler=None, *, processes=True, timeout_s=CONNECT_TI
         return
     if workers is None or workers < 1:
         raise ParameterError('--workers', f'must be at least 1 (got {workers})')
-    # Loopback only (threads talk in-process): a local cluster is nobody else's.
+    # Loopback only (threads talk in-process), any free port for its HTTP server:
+    # a local cluster is nobody else's.
     where = {'host': '127.0.0.1'} if processes else {}
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=processes,
-                           dashboard_address=None, silence_logs=logging.ERROR, **where)
+                           dashboard_address=':0', scheduler_kwargs={'dashboard': False},
+                           silence_logs=logging.ERROR, **where)
     with cluster, Client(cluster, set_as_default=False) as connection:
         yield connection
 
