@@ -1,0 +1,41 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""``sweep --workers`` and ``--out *.parquet`` from the command line (the README's commands, small)."""
+
+import subprocess
+import sys
+
+import pyarrow.parquet as pq
+import pytest
+
+
+def _sweep(*args, cwd):
+    return subprocess.run([sys.executable, '-m', 'planet_gear_ros', 'sweep', '--vary',
+                           'pin_stiffness=1e9:1e10:log:40', '--vary', 'planet_mass=20:60:lin:30',
+                           '--chunk', '100', *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_a_local_cluster_writes_the_bytes_of_one_process(tmp_path):
+    one = _sweep('--out', 'one.parquet', cwd=tmp_path)
+    two = _sweep('--workers', '2', '--out', 'two.parquet', cwd=tmp_path)
+    assert one.returncode == 0 and two.returncode == 0, two.stderr
+    assert two.stderr.strip().endswith('1200 designs, 1200 valid, 1200 stable: two.parquet')
+    assert (tmp_path / 'one.parquet').read_bytes() == (tmp_path / 'two.parquet').read_bytes()
+    file = pq.ParquetFile(tmp_path / 'two.parquet')
+    assert file.metadata.num_rows == 1200 and file.metadata.num_row_groups == 12
+    csv = _sweep('--out', 'one.csv', cwd=tmp_path)
+    assert csv.returncode == 0
+    lines = (tmp_path / 'one.csv').read_text().splitlines()
+    table = file.read().to_pydict()
+    assert lines[0].split(',') == list(table)
+    # The CSV's %.12g of the same float64.
+    assert [float(x) for x in lines[-1].split(',')[-16:]] == pytest.approx(
+        [table[f'f{i}_hz'][-1] for i in range(1, 17)], rel=1e-11)
+
+
+def test_workers_and_scheduler_exclude_each_other(tmp_path):
+    run = _sweep('--workers', '2', '--scheduler', 'tcp://127.0.0.1:1', '--out', 'x.csv',
+                 cwd=tmp_path)
+    assert run.returncode == 2 and 'not allowed with argument' in run.stderr
+    run = _sweep('--workers', 'two', '--out', 'x.csv', cwd=tmp_path)
+    assert run.returncode == 2 and '--workers: must be an integer >= 1' in run.stderr
