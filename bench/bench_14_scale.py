@@ -9,8 +9,9 @@ Benchmark 14 (scale): the sweep on Dask, Parquet against CSV, the tolerance Mont
   designs per second, the speed-up (target >= 1.7x on 2 cores) with and
   without the cluster's start, and the peak resident memory of each worker;
   2 plain processes (``concurrent.futures``, results not returned) show
-  what the machine's cores give at that moment, the CPU seconds of the work here and on the workers give the speed-up
-  2 idle cores would allow (the wall-clock ratio suffers from the load);
+  what the machine's cores give at that moment, the CPU seconds of the
+  work here and on the workers the speed-up 2 idle cores would allow (the
+  wall-clock ratio suffers from the load);
 * the writers on the same solved chunks, interleaved: rows per second of
   the Parquet writer (zstd) against the CSV writer (target >= 3x);
 * the tolerance Monte Carlo: seconds per sample of both models (a full

@@ -1,8 +1,9 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-The design commands of the command line: ``sensitivity``, ``fit``, ``sweep`` (and
-``tolerance``, :mod:`.cli_tolerance`).
+The design commands of the command line: ``sensitivity``, ``fit``, ``sweep``.
+
+``tolerance`` is registered here too, from :mod:`.cli_tolerance`.
 
 Registered by :mod:`planet_gear_ros.cli`; every option error is a
 ParameterError naming the option and the rule (one line, exit status 2).

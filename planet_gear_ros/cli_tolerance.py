@@ -84,8 +84,8 @@ def tolerance(parameters, arguments):
         writer = None
         if arguments.out:
             from planet_gear_ros.core.design.parquet import ToleranceWriter
-            writer = stack.enter_context(ToleranceWriter(arguments.out, job,
-                                                               len(nominal.frequencies_hz)))
+            writer = stack.enter_context(
+                ToleranceWriter(arguments.out, job, len(nominal.frequencies_hz)))
         solved = stack.enter_context(solved_chunks(job, arguments))
         with progress(job.samples, ' samples') as bar:
             for result in solved:

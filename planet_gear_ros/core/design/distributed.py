@@ -82,6 +82,7 @@ def solved_in_order(connection, job, window=None):
     Parameters
     ----------
     connection : distributed.Client
+        The cluster's client (:func:`client`).
     job : object
         With ``chunks`` and ``solve(number)`` (picklable).
     window : int, optional

@@ -250,7 +250,7 @@ def uniform_stream(seed, key, first):
 
 
 def random_chunks(axes, count, seed, chunk_size=CHUNK, start=0, stop=None):
-    """Yield random designs ``start``..``stop`` - 1 of ``count`` in chunks (as :func:`grid_chunks`)."""
+    """Yield random designs ``start``..``stop`` - 1 of ``count`` in chunks (see grid_chunks)."""
     if count < 1:
         raise ParameterError('--random', f'COUNT must be at least 1 (got {count})')
     stop = count if stop is None else min(stop, count)

@@ -309,7 +309,8 @@ def evaluate(job, values):
     except (ParameterError, UnstableError) as error:
         return False, str(error).splitlines()[0], (), (), False, NO_LEVEL
     low, high = job.speed_range
-    in_range = any(low <= r.speed <= high for r in excited_critical_speeds(operation.critical_speeds))
+    excited = excited_critical_speeds(operation.critical_speeds)
+    in_range = any(low <= r.speed <= high for r in excited)
     at_speed, level = spectrum.frequencies_hz, OK
     if job.speed is not None:
         carrier = Gearing.from_values(parameters).ratios.carrier * job.speed
