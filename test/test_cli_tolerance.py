@@ -147,7 +147,7 @@ def test_lin_parker_at_speed_is_its_spectrum_at_speed():
                                    frequencies_at_speed(p, [carrier]).frequencies_hz[0],
                                    rtol=1e-12)
         assert not np.allclose(chunk.frequencies_at_speed_hz[i], chunk.frequencies_hz[i])
-    with pytest.raises(ParameterError, match='per-planet tolerances at speed'):
+    with pytest.raises(ParameterError, match='per-planet tolerances are not supported for model lin_parker'):
         tolerance.ToleranceJob(base, tolerance.parse_tolerances(
             ['planet_bearing_stiffness=normal:3%'], base), 3)
 

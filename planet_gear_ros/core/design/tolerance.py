@@ -16,6 +16,8 @@ The planet support of the formulation (the paper's pin stiffness kc, Lin &
 Parker's planet bearing stiffness) is a per-planet part: each planet draws
 its own value, independently (``Formulation.model``'s
 ``planet_support_scale``); every other parameter is one value per gearbox.
+Per-planet values are refused where the critical speeds come from spectra
+at speed (Lin & Parker): those take no per-planet support yet.
 
 Sample i draws number i of each stream (``SeedSequence(seed, spawn_key=(t,
 planet))``, PCG64 jumped ahead; normals by the inverse CDF), so a chunk of
@@ -228,9 +230,9 @@ class ToleranceJob:
             raise ParameterError('--speed', f'must lie in [0, max_input_speed = {top:g}] rad/s')
         if (any(t.per_planet for t in self.tolerances)
                 and self.base.formulation.speed_dependent(self.base)):
-            raise ParameterError('--tol', 'per-planet tolerances at speed are not supported for '
-                                 f'model {self.base.model} with a turning carrier (its spectra '
-                                 'at speed take no per-planet support); hold the carrier')
+            raise ParameterError('--tol', 'per-planet tolerances are not supported for model '
+                                 f'{self.base.model}: its spectra at speed (critical speeds) '
+                                 'take no per-planet support yet')
 
     @property
     def chunks(self):
