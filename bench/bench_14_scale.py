@@ -177,5 +177,5 @@ def main(results_dir, quick=False):
         'tolerance Monte Carlo, ms per sample: ' + ', '.join(
             f'{k} {1e3 * v:.1f}' for k, v in result['tolerance_s_per_sample'].items()),
         '10^9 designs at the measured rate per core: ' + ', '.join(
-            f'{n} workers {h:.1f} h' for n, h in estimate.items())])
+            f'{n} workers {60 * h:.3g} min' for n, h in estimate.items())])
     return result
