@@ -169,6 +169,7 @@ def sweep(parameters, arguments):
     random = None if arguments.random is None else integer('--random', arguments.random, 1)
     seed = integer('--seed', arguments.seed, 0)
     chunk = design.CHUNK if arguments.chunk is None else integer('--chunk', arguments.chunk, 1)
+    where = cluster(arguments)
     if random is None:
         design.grid_size(axes)  # a continuous range without a count is refused here
     plotted = arguments.rerun_axis or axes[0].name
@@ -190,7 +191,7 @@ def sweep(parameters, arguments):
             plot = plots.SweepPlot(rr, recording, axes, plotted, specs, modes,
                                    random=random is not None)
             writers.append(plot)
-        solved = stack.enter_context(solved_chunks(job, arguments))
+        solved = stack.enter_context(solved_chunks(job, where))
         with progress(job.designs) as bar:
             counts = design.write_chunks(solved, writers, progress=bar)
         if plot is not None:
@@ -210,20 +211,26 @@ def _sweep_writer(stack, path, axes, modes):
     return design.CsvWriter(stack.enter_context(_output(path, '--out')), axes, modes)
 
 
+def cluster(arguments):
+    """Return ``(workers, scheduler)`` of ``--workers`` (checked) and ``--scheduler``."""
+    workers = None if arguments.workers is None else integer('--workers', arguments.workers, 1)
+    return workers, arguments.scheduler
+
+
 @contextlib.contextmanager
-def solved_chunks(job, arguments):
+def solved_chunks(job, where):
     """
     Yield the iterator of ``job``'s solved chunks, in order: here or on Dask.
 
-    ``--workers N`` starts a local cluster, ``--scheduler ADDRESS`` joins one;
-    neither: this process, without importing dask.
+    ``where`` is :func:`cluster`'s: N workers start a local cluster, an
+    address joins one; neither: this process, without importing dask.
     """
-    if arguments.workers is None and arguments.scheduler is None:
+    workers, scheduler = where
+    if workers is None and scheduler is None:
         yield (job.solve(number) for number in range(job.chunks))
         return
     from planet_gear_ros.core.design import distributed
-    workers = None if arguments.workers is None else integer('--workers', arguments.workers, 1)
-    with distributed.client(workers, arguments.scheduler) as connection:
+    with distributed.client(workers, scheduler) as connection:
         yield distributed.solved_in_order(connection, job)
 
 

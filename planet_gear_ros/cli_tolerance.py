@@ -65,7 +65,7 @@ def _speed_range(text, parameters):
 
 def tolerance(parameters, arguments):
     """Run the Monte Carlo; print the summary; write ``--out`` and ``--rerun``."""
-    from planet_gear_ros.cli_design import integer, progress, solved_chunks
+    from planet_gear_ros.cli_design import cluster, integer, progress, solved_chunks
     from planet_gear_ros.core.design import tolerance as monte_carlo
     from planet_gear_ros.core.design.tolerance_summary import Nominal, summarise
     tolerances = monte_carlo.parse_tolerances(arguments.tol, parameters)
@@ -74,6 +74,7 @@ def tolerance(parameters, arguments):
     chunk = (monte_carlo.CHUNK if arguments.chunk is None
              else integer('--chunk', arguments.chunk, 1))
     speed = None if arguments.speed is None else _rpm('--speed', arguments.speed)
+    where = cluster(arguments)
     job = monte_carlo.ToleranceJob(parameters, tolerances,
                                    integer('--samples', arguments.samples, 1),
                                    integer('--seed', arguments.seed, 0), chunk, speed,
@@ -86,7 +87,7 @@ def tolerance(parameters, arguments):
             from planet_gear_ros.core.design.parquet import ToleranceWriter
             writer = stack.enter_context(
                 ToleranceWriter(arguments.out, job, len(nominal.frequencies_hz)))
-        solved = stack.enter_context(solved_chunks(job, arguments))
+        solved = stack.enter_context(solved_chunks(job, where))
         with progress(job.samples, ' samples') as bar:
             for result in solved:
                 chunks.append(result)

@@ -8,6 +8,7 @@ import subprocess
 import sys
 
 import numpy as np
+from planet_gear_ros.cli import main
 from planet_gear_ros.core import ParameterError, Parameters
 from planet_gear_ros.core.design import distributed, tolerance
 from planet_gear_ros.core.design.tolerance_summary import QUANTILES, summarise
@@ -147,7 +148,8 @@ def test_lin_parker_at_speed_is_its_spectrum_at_speed():
                                    frequencies_at_speed(p, [carrier]).frequencies_hz[0],
                                    rtol=1e-12)
         assert not np.allclose(chunk.frequencies_at_speed_hz[i], chunk.frequencies_hz[i])
-    with pytest.raises(ParameterError, match='per-planet tolerances are not supported for model lin_parker'):
+    with pytest.raises(ParameterError, match='per-planet tolerances are not supported for '
+                                             'model lin_parker'):
         tolerance.ToleranceJob(base, tolerance.parse_tolerances(
             ['planet_bearing_stiffness=normal:3%'], base), 3)
 
@@ -189,11 +191,13 @@ def test_cli_writes_the_samples_and_the_distributions(tmp_path):
     assert '/tolerance/table' in entity_paths(rrd)
 
 
-def test_cli_refuses_a_csv_out_and_no_workers():
-    run = _cli('tolerance', '--tol', 'sun_mass=normal:1%', '--out', 'x.csv')
-    assert run.returncode == 2 and '--out: must be a .parquet file' in run.stderr
-    run = _cli('tolerance', '--tol', 'sun_mass=normal:1%', '--workers', '0')
-    assert run.returncode == 2 and '--workers: must be an integer >= 1' in run.stderr
+def test_cli_refuses_a_csv_out_and_no_workers(capsys):
+    assert main(['tolerance', '--tol', 'sun_mass=normal:1%', '--out', 'x.csv']) == 2
+    assert 'error: --out: must be a .parquet file' in capsys.readouterr().err
+    assert main(['tolerance', '--tol', 'sun_mass=normal:1%', '--workers', '0']) == 2
+    assert 'error: --workers: must be an integer >= 1' in capsys.readouterr().err
+    assert main(['tolerance', '--tol', 'sun_mass=normal:1%', '--speed-range', '9']) == 2
+    assert 'error: --speed-range: takes LO:HI in rpm' in capsys.readouterr().err
 
 
 def test_a_frequency_that_never_moves_is_one_bar():

@@ -5,6 +5,7 @@
 import subprocess
 import sys
 
+from planet_gear_ros.cli import main
 import pyarrow.parquet as pq
 import pytest
 
@@ -33,9 +34,11 @@ def test_a_local_cluster_writes_the_bytes_of_one_process(tmp_path):
         [table[f'f{i}_hz'][-1] for i in range(1, 17)], rel=1e-11)
 
 
-def test_workers_and_scheduler_exclude_each_other(tmp_path):
-    run = _sweep('--workers', '2', '--scheduler', 'tcp://127.0.0.1:1', '--out', 'x.csv',
-                 cwd=tmp_path)
-    assert run.returncode == 2 and 'not allowed with argument' in run.stderr
-    run = _sweep('--workers', 'two', '--out', 'x.csv', cwd=tmp_path)
-    assert run.returncode == 2 and '--workers: must be an integer >= 1' in run.stderr
+def test_workers_and_scheduler_exclude_each_other(tmp_path, capsys):
+    sweep = ['sweep', '--vary', 'pin_stiffness=1e9:1e10:log:4', '--out', str(tmp_path / 'x.csv')]
+    with pytest.raises(SystemExit) as exit_status:
+        main(sweep + ['--workers', '2', '--scheduler', 'tcp://127.0.0.1:1'])
+    assert exit_status.value.code == 2 and 'not allowed with argument' in capsys.readouterr().err
+    assert main(sweep + ['--workers', 'two']) == 2
+    assert 'error: --workers: must be an integer >= 1' in capsys.readouterr().err
+    assert not (tmp_path / 'x.csv').exists()  # refused before anything is written
