@@ -28,6 +28,7 @@ import time
 from planet_gear_ros.core import Parameters
 from planet_gear_ros.core.design import distributed, sweep, tolerance
 from planet_gear_ros.core.design.parquet import ParquetWriter
+from planet_gear_ros.core.design.sweep_job import SweepJob
 
 import timing
 
@@ -40,7 +41,7 @@ def _job(designs):
     side = round(designs ** 0.5)
     axes = sweep.parse_axes([f'pin_stiffness=1e9:1e10:log:{side}',
                              f'planet_mass=20:60:lin:{side}'], sweep.sweep_specs(base))
-    return sweep.SweepJob(tuple(axes), base)
+    return SweepJob(tuple(axes), base)
 
 
 def _peak_rss_mib():

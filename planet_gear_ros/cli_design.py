@@ -164,6 +164,7 @@ def fit(parameters, arguments):
 def sweep(parameters, arguments):
     """Run the sweep to ``--out`` (CSV or Parquet) and ``--rerun``; report the counts on stderr."""
     from planet_gear_ros.core.design import sweep as design
+    from planet_gear_ros.core.design.sweep_job import SweepJob
     specs = design.sweep_specs(parameters)
     axes = design.parse_axes(arguments.vary, specs)
     random = None if arguments.random is None else integer('--random', arguments.random, 1)
@@ -177,7 +178,7 @@ def sweep(parameters, arguments):
         raise ParameterError('--rerun-axis', 'must be one of the --vary parameters '
                              f'({", ".join(axis.name for axis in axes)})', plotted)
     modes = design.mode_count(parameters, axes)
-    job = design.SweepJob(tuple(axes), parameters, random, seed, chunk)
+    job = SweepJob(tuple(axes), parameters, random, seed, chunk)
     with contextlib.ExitStack() as stack:
         writers = [_sweep_writer(stack, arguments.out, axes, modes)]
         plot = None

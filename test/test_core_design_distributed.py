@@ -14,6 +14,7 @@ import numpy as np
 from planet_gear_ros.core import ParameterError, Parameters
 from planet_gear_ros.core.design import distributed, sweep
 from planet_gear_ros.core.design.parquet import ParquetWriter
+from planet_gear_ros.core.design.sweep_job import SweepJob
 import pyarrow.parquet as pq
 import pytest
 
@@ -25,8 +26,8 @@ def _job(model='pust_pesek_radolfova', random=None, chunk_size=9, seed=4):
             else ['planet_bearing_stiffness=1e8:1e9:log:12', 'planet_count=3:4'])
     if random is not None:
         vary[0] = vary[0].rsplit(':', 1)[0]
-    return sweep.SweepJob(tuple(sweep.parse_axes(vary, specs)), base, random, seed,
-                          chunk_size if model != 'lin_parker' else 3)
+    return SweepJob(tuple(sweep.parse_axes(vary, specs)), base, random, seed,
+                    chunk_size if model != 'lin_parker' else 3)
 
 
 def _serial(job):
@@ -47,11 +48,11 @@ def _assert_identical(chunks, expected):
 def test_random_designs_jump_ahead_to_any_chunk():
     axes = _job(random=500).axes
     whole = list(sweep.random_chunks(axes, 500, seed=4, chunk_size=500))[0]
-    indices, columns = sweep.SweepJob(axes, None, 500, 4, 64).chunk(3)
+    indices, columns = SweepJob(axes, None, 500, 4, 64).chunk(3)
     assert indices.tolist() == list(range(192, 256))
     for name, values in columns.items():
         assert np.array_equal(values, whole[1][name][192:256])
-    last, _ = sweep.SweepJob(axes, None, 500, 4, 64).chunk(7)
+    last, _ = SweepJob(axes, None, 500, 4, 64).chunk(7)
     assert last.tolist() == list(range(448, 500))
 
 
@@ -72,7 +73,7 @@ def test_a_killed_worker_loses_and_duplicates_no_design():
     # Planet angles in base: the general path, ~70 ms a chunk, so tasks are caught running.
     base = Parameters(planet_angles_deg=[0.0, 90.0, 180.0, 270.0])
     axes = tuple(sweep.parse_axes(['pin_stiffness=1e8:1e9:log:2400'], sweep.sweep_specs(base)))
-    job = sweep.SweepJob(axes, base, chunk_size=200)
+    job = SweepJob(axes, base, chunk_size=200)
     expected = _serial(job)
     solved, killed = [], []
     with distributed.client(2) as connection:

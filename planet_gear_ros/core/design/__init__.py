@@ -8,7 +8,10 @@ Design tools: exact frequency sensitivities, calibration, design sweeps.
 * :mod:`.fit` — calibration of freed parameters to measured frequencies
   (``fit.fit``; imports scipy.optimize, so it is not imported here);
 * :mod:`.fit_result` — its result: standard errors, identifiability;
-* :mod:`.sweep` — ``--vary`` axes, grid and random designs in chunks, CSV.
+* :mod:`.sweep` — ``--vary`` axes, grid and random designs in chunks, CSV;
+* :mod:`.sweep_job`, :mod:`.distributed`, :mod:`.parquet` — a sweep as
+  tasks, on Dask, as Parquet (dask and pyarrow imported only there);
+* :mod:`.tolerance`, :mod:`.tolerance_summary` — the tolerance Monte Carlo.
 """
 
 from planet_gear_ros.core.design.sensitivity import (continuous_parameters, Sensitivities,

@@ -5,7 +5,7 @@ Independent tasks on a Dask cluster (``dask.distributed``), results in task orde
 
 A job is any picklable object with ``chunks`` (the number of tasks) and
 ``solve(number)``, whose result depends on ``number`` alone (a
-:class:`~.sweep.SweepJob`, a :class:`~.tolerance.ToleranceJob`). Task
+:class:`~.sweep_job.SweepJob`, a :class:`~.tolerance.ToleranceJob`). Task
 ``number`` runs once per attempt on whichever worker the scheduler picks;
 a worker that dies takes its running tasks with it and the scheduler runs
 them again elsewhere (``distributed.scheduler.allowed-failures``). Results

@@ -188,7 +188,7 @@ class ToleranceChunk(typing.NamedTuple):
 @dataclasses.dataclass(frozen=True)
 class ToleranceJob:
     """
-    A Monte Carlo as independent tasks (picklable, as :class:`~.sweep.SweepJob`).
+    A Monte Carlo as independent tasks (picklable, as :class:`~.sweep_job.SweepJob`).
 
     Attributes
     ----------

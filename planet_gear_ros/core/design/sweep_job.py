@@ -1,0 +1,85 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+A sweep as independent tasks: chunk k of the designs is solved from k alone.
+
+For :mod:`.distributed` (a Dask task per chunk) and for the command line's
+single process alike, so both give the same bits.
+"""
+
+import dataclasses
+import typing
+
+import numpy as np
+
+from planet_gear_ros.core.design.sweep import (CHUNK, design_count, grid_chunks,
+                                               random_chunks)
+from planet_gear_ros.core.schema import ParameterError
+
+
+class ChunkResult(typing.NamedTuple):
+    """What the writers take of a solved chunk (a :class:`~planet_gear_ros.core.batch.Sweep`)."""
+
+    frequencies_hz: np.ndarray
+    valid: np.ndarray
+    stable: np.ndarray
+    invalid_parameter: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepJob:
+    """
+    A sweep as independent tasks: chunk ``number`` is computed from its number alone.
+
+    Picklable (a Dask task): the same chunk gives the same bits wherever it
+    is solved, in this process or on a worker of a cluster.
+
+    Attributes
+    ----------
+    axes : tuple of Axis
+    base : Parameters
+        Values of the parameters that are not swept.
+    random : int or None
+        Number of random designs instead of the grid.
+    seed : int
+    chunk_size : int
+
+    """
+
+    axes: tuple
+    base: object
+    random: object = None
+    seed: int = 0
+    chunk_size: int = CHUNK
+
+    def __post_init__(self):
+        """Check the chunk size (``--chunk``)."""
+        if self.chunk_size < 1:
+            raise ParameterError('--chunk', f'must be at least 1 (got {self.chunk_size})')
+
+    @property
+    def designs(self):
+        """Return the number of designs."""
+        return design_count(self.axes, self.random)
+
+    @property
+    def chunks(self):
+        """Return the number of chunks."""
+        return -(-self.designs // self.chunk_size)
+
+    def chunk(self, number):
+        """Return ``(indices, columns)`` of chunk ``number``."""
+        first = number * self.chunk_size
+        stop = first + self.chunk_size
+        if self.random is None:
+            return next(grid_chunks(self.axes, self.chunk_size, first, stop))
+        return next(random_chunks(self.axes, self.random, self.seed, self.chunk_size, first, stop))
+
+    def solve(self, number):
+        """Return ``(indices, columns, ChunkResult)`` of chunk ``number``."""
+        from planet_gear_ros.core.batch import sweep as solve_batch
+        indices, columns = self.chunk(number)
+        result = solve_batch(columns, base=self.base)
+        # Names as objects: the empty name of a valid row pickles once, not 100 bytes a row.
+        return indices, columns, ChunkResult(result.frequencies_hz, result.valid, result.stable,
+                                             result.invalid_parameter.astype(object))
