@@ -22,9 +22,10 @@ designs do not depend on the chunk size.
 
 :class:`~.sweep_job.SweepJob` is the same as independent tasks (a chunk from
 its number alone, for :mod:`.distributed`). :func:`run` solves chunk by
-chunk (``core.batch.sweep``) and hands each solved chunk to its writers (:class:`CsvWriter`; the Rerun plot of
-``rerun_output.sweep``) and to an optional progress bar (the CLI's tqdm),
-so memory stays that of one chunk whatever the number of designs.
+chunk (``core.batch.sweep``) and hands each solved chunk to its writers
+(:class:`CsvWriter`; the Rerun plot of ``rerun_output.sweep``) and to an
+optional progress bar (the CLI's tqdm), so memory stays that of one chunk
+whatever the number of designs.
 """
 
 import dataclasses
