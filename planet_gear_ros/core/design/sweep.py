@@ -20,10 +20,12 @@ from its own stream (``SeedSequence(seed, spawn_key=(axis,))``), uniform in
 log or lin for a continuous range and uniform over the points otherwise; the
 designs do not depend on the chunk size.
 
-:func:`run` solves chunk by chunk (``core.batch.sweep``) and hands each
-solved chunk to its writers (:class:`CsvWriter`; the Rerun plot of
-``rerun_output.sweep``) and to an optional progress bar (the CLI's tqdm),
-so memory stays that of one chunk whatever the number of designs.
+:class:`~.sweep_job.SweepJob` is the same as independent tasks (a chunk from
+its number alone, for :mod:`.distributed`). :func:`run` solves chunk by
+chunk (``core.batch.sweep``) and hands each solved chunk to its writers
+(:class:`CsvWriter`; the Rerun plot of ``rerun_output.sweep``) and to an
+optional progress bar (the CLI's tqdm), so memory stays that of one chunk
+whatever the number of designs.
 """
 
 import dataclasses
@@ -240,14 +242,22 @@ def grid_chunks(axes, chunk_size=CHUNK, start=0, stop=None):
         yield indices, {axis.name: axis.at(d) for axis, d in zip(axes, digits)}
 
 
-def random_chunks(axes, count, seed, chunk_size=CHUNK):
-    """Yield ``count`` random designs in chunks (as :func:`grid_chunks`)."""
+def uniform_stream(seed, key, first):
+    """Return the uniform stream ``key`` (an int or tuple) from draw ``first`` on (PCG64 jumps)."""
+    key = key if isinstance(key, tuple) else (key,)
+    generator = np.random.PCG64(np.random.SeedSequence(seed, spawn_key=key))
+    # One 64-bit draw per double: design i is draw i of its axis's stream.
+    return np.random.Generator(generator.advance(first))
+
+
+def random_chunks(axes, count, seed, chunk_size=CHUNK, start=0, stop=None):
+    """Yield random designs ``start``..``stop`` - 1 of ``count`` in chunks (see grid_chunks)."""
     if count < 1:
         raise ParameterError('--random', f'COUNT must be at least 1 (got {count})')
-    streams = [np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,)))
-               for i in range(len(axes))]
-    for first in range(0, count, chunk_size):
-        size = min(chunk_size, count - first)
+    stop = count if stop is None else min(stop, count)
+    streams = [uniform_stream(seed, i, start) for i in range(len(axes))]
+    for first in range(start, stop, chunk_size):
+        size = min(chunk_size, stop - first)
         columns = {axis.name: axis.sample(stream.random(size))
                    for axis, stream in zip(axes, streams)}
         yield np.arange(first, first + size, dtype=np.int64), columns
@@ -346,9 +356,22 @@ def run(axes, solve, writers, *, random=None, seed=0, chunk_size=CHUNK, progress
         raise ParameterError('--chunk', f'must be at least 1 (got {chunk_size})')
     chunks = (grid_chunks(axes, chunk_size) if random is None
               else random_chunks(axes, random, seed, chunk_size))
+    return write_chunks(((indices, columns, solve(columns)) for indices, columns in chunks),
+                        writers, progress)
+
+
+def write_chunks(solved, writers, progress=None):
+    """
+    Hand solved chunks ``(indices, columns, result)``, in order, to the writers.
+
+    Returns
+    -------
+    dict
+        ``rows``, ``valid`` and ``stable`` counts.
+
+    """
     counts = {'rows': 0, 'valid': 0, 'stable': 0}
-    for indices, columns in chunks:
-        result = solve(columns)
+    for indices, columns, result in solved:
         for writer in writers:
             writer.write(indices, columns, result)
         counts['rows'] += len(indices)
