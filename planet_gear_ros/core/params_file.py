@@ -16,15 +16,17 @@ from planet_gear_ros.core.formulations import DEFAULT_MODEL
 from planet_gear_ros.core.parameters import (is_ros_node_parameter, Parameters, schema_of,
                                              unknown_rule,
                                              specs_of)
-from planet_gear_ros.core.schema import RosYamlLoader, coerce, ParameterError
+from planet_gear_ros.core.quoting import clip
+from planet_gear_ros.core.schema import (coerce, load_yaml_text, ParameterError,
+                                         RosYamlLoader)
+
+#: Largest params file read (bytes); a full one of either model is ~15 kB.
+MAX_PARAMS_FILE_BYTES = 1 << 20
 
 
 def parse_text(spec, text):
     """Convert command-line text to a value of ``spec``'s kind, then coerce it."""
-    try:
-        value = yaml.load(text, Loader=RosYamlLoader) if spec.kind != 'str' else text
-    except yaml.YAMLError:
-        raise ParameterError(spec.name, 'is not a readable value', text)
+    value = load_yaml_text(spec, text) if spec.kind != 'str' else text
     if spec.kind.endswith('_array') and value is None:
         value = []
     return coerce(spec, value)
@@ -40,20 +42,29 @@ def read_params_file(path):
     Raises
     ------
     ParameterError
-        Named as the file: no such file, unreadable, not YAML, or a section
-        without a ``ros__parameters`` mapping (which rcl refuses too).
+        Named as the file: no such file, unreadable, larger than
+        MAX_PARAMS_FILE_BYTES, not YAML (anchors and aliases, nesting deeper
+        than MAX_YAML_DEPTH included: refused before anything is expanded),
+        or a section without a ``ros__parameters`` mapping (which rcl
+        refuses too).
 
     """
     try:
-        with open(path, encoding='utf-8') as stream:
-            document = yaml.load(stream, Loader=RosYamlLoader)
+        with open(path, 'rb') as stream:
+            data = stream.read(MAX_PARAMS_FILE_BYTES + 1)
     except FileNotFoundError:
         raise ParameterError(str(path), 'no such file') from None
     except OSError as error:
         raise ParameterError(str(path), f'cannot be read: {error.strerror}') from None
-    except (yaml.YAMLError, UnicodeDecodeError) as error:
-        raise ParameterError(str(path),
-                             f'cannot be read as YAML: {error}'.splitlines()[0]) from None
+    if len(data) > MAX_PARAMS_FILE_BYTES:
+        raise ParameterError(str(path), f'is larger than {MAX_PARAMS_FILE_BYTES} bytes, the '
+                             'largest params file read')
+    try:
+        document = yaml.load(data.decode('utf-8'), Loader=RosYamlLoader)
+    except (yaml.YAMLError, UnicodeDecodeError, ValueError) as error:
+        # ValueError: an integer of more than 4300 digits.
+        raise ParameterError(str(path), 'cannot be read as YAML: '
+                             f'{clip(str(error).splitlines()[0])}') from None
     if document is None:
         return {}
     if not isinstance(document, dict):

@@ -17,9 +17,44 @@ import re
 
 import yaml
 
+from planet_gear_ros.core.quoting import clip, quote
+
+#: Deepest nesting of YAML collections read (a params file needs 4 or 5).
+MAX_YAML_DEPTH = 32
+#: Longest text of a value given as text, per parameter kind (characters):
+#: a number, a name or path (PATH_MAX), a flow list of MAX_PLANETS angles or
+#: of every parameter's name with room to spare.
+TEXT_LIMITS = {'int': 64, 'float': 64, 'bool': 8, 'str': 4096, 'float_array': 4096,
+               'str_array': 8192}
+#: Most elements of an array value, and longest element of a list of names.
+MAX_ITEMS = 256
+MAX_NAME_LENGTH = 256
+
 
 class RosYamlLoader(yaml.SafeLoader):
-    """YAML 1.1 loader that also reads 4.0e9, 1e-3 and -.5 as floats, as ROS does."""
+    """
+    YAML 1.1 loader that also reads 4.0e9, 1e-3 and -.5 as floats, as ROS does.
+
+    Anchors and aliases are refused where the parser meets them, before
+    anything is built from them (a chain of aliases expands exponentially),
+    and collections nest at most MAX_YAML_DEPTH deep (deeper ones would
+    exhaust Python's recursion); both raise ``yaml.YAMLError``.
+    """
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent) or getattr(event, 'anchor', None) is not None:
+            raise yaml.composer.ComposerError(
+                None, None, 'YAML anchors and aliases (&name, *name) are not accepted',
+                event.start_mark)
+        self._depth = getattr(self, '_depth', 0) + 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                raise yaml.composer.ComposerError(
+                    None, None, f'nests deeper than {MAX_YAML_DEPTH} levels', event.start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
 
 RosYamlLoader.add_implicit_resolver(
@@ -48,8 +83,9 @@ class ParameterError(ValueError):
     def __init__(self, name, rule, value=dataclasses.MISSING):
         self.name = name
         self.rule = rule
-        got = '' if value is dataclasses.MISSING else f' (got {value!r})'
-        super().__init__(f'{name}: {rule}{got}')
+        # Bounded and escaped whatever the input: refusals reach logs and peers.
+        got = '' if value is dataclasses.MISSING else f' (got {quote(value)})'
+        super().__init__(f'{clip(name, 120)}: {clip(rule)}{got}')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -114,7 +150,8 @@ def number_from_text(value):
     """
     if isinstance(value, str):
         text = value.strip()
-        if _DECIMAL.fullmatch(text):
+        # Longer texts are refused by coerce; int() of >4300 digits raises.
+        if len(text) <= TEXT_LIMITS['float'] and _DECIMAL.fullmatch(text):
             return int(text) if _INTEGER.fullmatch(text) else float(text)
     return value
 
@@ -135,13 +172,62 @@ def _check_number(spec, given, integer):
     return int(value) if integer else float(value)
 
 
-def _list_from_text(text):
+def check_text_size(spec, text):
+    """
+    Refuse a text longer than :data:`TEXT_LIMITS` allows for ``spec``'s kind.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter, the limit and the text's length (a short prefix quoted).
+
+    """
+    limit = TEXT_LIMITS[spec.kind]
+    if isinstance(text, str) and len(text) > limit:
+        raise ParameterError(spec.name, f'text longer than {limit} characters '
+                             f'({len(text)}) is not accepted', text)
+
+
+def load_yaml_text(spec, text):
+    """
+    Read ``text`` as ROS reads a value: YAML, without anchors or aliases, size-checked.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter: too long, an anchor or alias, too deep, or not YAML.
+
+    """
+    check_text_size(spec, text)
+    try:
+        return yaml.load(text, Loader=RosYamlLoader)
+    except yaml.composer.ComposerError as error:
+        raise ParameterError(spec.name, f'is not accepted: {error.problem}', text) from None
+    except (yaml.YAMLError, ValueError):
+        # ValueError: a YAML integer of more than 4300 digits.
+        raise ParameterError(spec.name, 'is not a readable value', text) from None
+
+
+def _list_from_text(spec, text):
     """Return the list a flow-style YAML text stands for, else the text itself."""
     try:
-        value = yaml.load(text, Loader=RosYamlLoader)
-    except yaml.YAMLError:
-        return text
+        value = load_yaml_text(spec, text)
+    except ParameterError as error:
+        if error.rule == 'is not a readable value':
+            return text
+        raise
     return value if isinstance(value, list) else text
+
+
+def _items(spec, value):
+    """Return the elements of an array value, refusing too many (before looking at them)."""
+    items = _list_from_text(spec, value) if isinstance(value, str) else value
+    if isinstance(items, (str, bytes)) or not hasattr(items, '__iter__'):
+        return None
+    if hasattr(items, '__len__') and len(items) > MAX_ITEMS:
+        raise ParameterError(spec.name, f'holds {len(items)} elements, more than the '
+                             f'{MAX_ITEMS} accepted', value)
+    return items
 
 
 def coerce(spec, value):
@@ -160,20 +246,24 @@ def coerce(spec, value):
         Naming the parameter and the rule: type, finiteness or bounds.
 
     """
+    check_text_size(spec, value)
     if spec.kind == 'int':
         return _check_number(spec, value, integer=True)
     if spec.kind == 'float':
         return _check_number(spec, value, integer=False)
     if spec.kind == 'float_array':
-        items = _list_from_text(value) if isinstance(value, str) else value
-        if isinstance(items, (str, bytes)) or not hasattr(items, '__iter__'):
+        items = _items(spec, value)
+        if items is None:
             raise ParameterError(spec.name, 'must be a list of numbers', value)
         return tuple(_check_number(spec, v, integer=False) for v in items)
     if spec.kind == 'str_array':
-        items = _list_from_text(value) if isinstance(value, str) else value
-        if isinstance(items, (str, bytes)) or not hasattr(items, '__iter__') or not all(
-                isinstance(v, str) for v in items):
+        items = _items(spec, value)
+        if items is None or not all(isinstance(v, str) for v in items):
             raise ParameterError(spec.name, 'must be a list of names, e.g. [a, b]', value)
+        for item in items:
+            if len(item) > MAX_NAME_LENGTH:
+                raise ParameterError(spec.name, f'holds a name longer than {MAX_NAME_LENGTH} '
+                                     'characters', item)
         return tuple(items)
     if spec.kind == 'str':
         if not isinstance(value, str):
