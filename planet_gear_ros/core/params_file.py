@@ -8,6 +8,7 @@ config``), and read back here with the same YAML rules as ROS.
 """
 
 import math
+import os
 import re
 
 import yaml
@@ -51,7 +52,10 @@ def read_params_file(path):
     """
     try:
         with open(path, 'rb') as stream:
-            data = stream.read(MAX_PARAMS_FILE_BYTES + 1)
+            # The size first: read() would allocate its whole limit at once.
+            size = os.fstat(stream.fileno()).st_size
+            data = stream.read(min(size, MAX_PARAMS_FILE_BYTES) + 1 if size else
+                               MAX_PARAMS_FILE_BYTES + 1)
     except FileNotFoundError:
         raise ParameterError(str(path), 'no such file') from None
     except OSError as error:
