@@ -13,8 +13,9 @@ parameters (group ``'startup'`` of the schema) as the local user's policy:
   a relative directory is taken from the working directory at startup).
   ``rerun_recording_path`` is a name relative to it, or an absolute path
   inside it, ending in ``.rrd``, without ``..``, not leading out of it
-  through a symbolic link. An existing file is overwritten only if it is a
-  Rerun recording (its first bytes are :data:`RRD_MAGIC`) and
+  through a symbolic link, without control characters. An existing file is
+  overwritten only if it is a Rerun recording (its first bytes are
+  :data:`RRD_MAGIC`) with a single hard link, and
   ``rerun_recording_overwrite`` is true.
 * **Network.** ``rerun_url`` must be ``rerun://``, ``rerun+http://`` or
   ``rerun+https://`` with a plain host (no user info, no percent escapes)
@@ -27,9 +28,10 @@ Only a *changed* value is checked: setting a parameter to its current value
 
 Pure: no ROS, no Rerun. The one side effect: the recording directory itself
 (not a subdirectory) is created when the first recording in it is accepted.
-The checks run when the value is set; someone who can write inside the
-directory could still swap a file for a link before Rerun opens it, so the
-directory must not be writable by others.
+The checks run when the value is set; the file is created later, by the
+Rerun output (:func:`~planet_gear_ros.rerun_output.sinks.create_recording`),
+relative to an open handle of the directory and without following any link,
+so that a link swapped in between is refused rather than followed.
 """
 
 import ipaddress
@@ -37,6 +39,7 @@ import os
 import re
 import stat
 
+from planet_gear_ros.core.quoting import escape
 from planet_gear_ros.core.schema import ParameterError
 
 # File magic of the .rrd format written by rerun-sdk 0.41 (then the SDK
@@ -44,10 +47,9 @@ from planet_gear_ros.core.schema import ParameterError
 RRD_MAGIC = b'RRF2'
 SUFFIX = '.rrd'
 # Longer values are refused before any parsing or file-system call (Linux
-# PATH_MAX); a refusal quotes at most QUOTE_LIMIT characters of the value.
+# PATH_MAX).
 PATH_LIMIT = 4096
 URL_LIMIT = 2048
-QUOTE_LIMIT = 200
 SCHEMES = ('rerun', 'rerun+http', 'rerun+https')
 _URL = re.compile(r'(?P<scheme>[a-z+]+)://(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.-]+)'
                   r'(?::(?P<port>[0-9]{1,5}))?(?P<path>/[A-Za-z0-9._~/-]*)?')
@@ -154,9 +156,9 @@ class RecordingPolicy:
         if not value:
             return ''
         refuse = _refusal('rerun_recording_path', value)
-        if len(value) > PATH_LIMIT or '\0' in value:
+        if len(value) > PATH_LIMIT or escape(value) != value:
             raise refuse(f'must be a file name of at most {PATH_LIMIT} characters '
-                         'without NUL')
+                         'without control characters (NUL, newline, ...)')
         if not value.endswith(SUFFIX):
             raise refuse(f'must be a file name ending in {SUFFIX}')
         if '..' in value.split('/'):
@@ -178,13 +180,17 @@ class RecordingPolicy:
 
     def _check_existing(self, path, refuse):
         try:
-            mode = os.stat(path).st_mode
+            status = os.lstat(path)
         except FileNotFoundError:
             return
         except OSError as error:
             raise refuse(f'cannot be checked: {error.strerror}')
-        if not stat.S_ISREG(mode):
+        if not stat.S_ISREG(status.st_mode):
             raise refuse('exists and is not a regular file; it is never overwritten')
+        if status.st_nlink != 1:
+            # Another name of the same file may lie outside the directory.
+            raise refuse(f'exists with {status.st_nlink} hard links; a file with more '
+                         'than one is never overwritten')
         try:
             with open(path, 'rb') as stream:
                 magic = stream.read(len(RRD_MAGIC))
@@ -228,5 +234,5 @@ def _within(path, directory):
 
 
 def _refusal(name, value):
-    quoted = value if len(value) <= QUOTE_LIMIT else value[:QUOTE_LIMIT] + '...'
-    return lambda rule: ParameterError(name, rule, quoted)
+    # ParameterError quotes a short, escaped prefix of the value.
+    return lambda rule: ParameterError(name, rule, value)

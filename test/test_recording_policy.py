@@ -68,7 +68,7 @@ def test_a_relative_directory_is_taken_from_the_working_directory(tmp_path, monk
     ('day2/../../escape.rrd', "must not contain '..'"),
     ('day2/../inside.rrd', "must not contain '..'"),
     ('/etc/passwd.rrd', 'an absolute path must lie in it'),
-    ('nul\0.rrd', 'without NUL'),
+    ('nul\0.rrd', 'without control characters'),
     ('x' * 5000 + '.rrd', 'at most 4096 characters'),
 ])
 def test_names_that_leave_the_directory_or_are_not_rrd_are_refused(folder, value, rule):
@@ -95,7 +95,10 @@ def test_symbolic_links_out_of_the_directory_are_refused(folder):
     _refused(policy.recording_file, 'out/x.rrd', 'through a symbolic link')
     _refused(policy.recording_file, 'victim.rrd', 'through a symbolic link')
     assert not (outside / 'victim.rrd').exists()
-    assert policy.recording_file('inner.rrd') == str(folder / 'inner.rrd')
+    # A link that stays inside is not followed either: the file is created
+    # without following links (rerun_output.sinks.create_recording).
+    _refused(policy.recording_file, 'inner.rrd', 'is not a regular file')
+    assert policy.recording_file('sub/inner.rrd') == str(folder / 'sub' / 'inner.rrd')
 
 
 def test_a_linked_directory_confines_to_its_target(tmp_path):
