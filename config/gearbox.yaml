@@ -96,5 +96,9 @@
     rerun_recording_dir: ''
     # read-only: let rerun_recording_path name an existing Rerun recording (overwritten); other existing files are never overwritten
     rerun_recording_overwrite: false
+    # read-only: most bytes one recording file may hold (1 MB = 1e6 bytes); at it the file is finalised and recording stops until rerun_recording_path changes; unit MB; range [0.01, 1e+07]
+    rerun_recording_max_mb: 1024.0
+    # read-only: most bytes the files directly in rerun_recording_dir may hold together; no recording starts or grows past it; unit MB; range [0.01, 1e+08]
+    rerun_recording_dir_max_mb: 10240.0
     # read-only: let rerun_url name a host that is not loopback (127.0.0.0/8, ::1, localhost)
     rerun_allow_remote_url: false

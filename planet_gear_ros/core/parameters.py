@@ -58,6 +58,14 @@ COMMON_SCHEMA = (
     ParameterSpec('rerun_recording_overwrite', 'bool', False, '', '', None, None, 'startup',
                   'read-only: let rerun_recording_path name an existing Rerun recording '
                   '(overwritten); other existing files are never overwritten'),
+    ParameterSpec('rerun_recording_max_mb', 'float', 1024.0, 'MB', '', 0.01, 1.0e7, 'startup',
+                  'read-only: most bytes one recording file may hold (1 MB = 1e6 bytes); '
+                  'at it the file is finalised and recording stops until '
+                  'rerun_recording_path changes'),
+    ParameterSpec('rerun_recording_dir_max_mb', 'float', 10240.0, 'MB', '', 0.01, 1.0e8,
+                  'startup', 'read-only: most bytes the files directly in '
+                  'rerun_recording_dir may hold together; no recording starts or grows '
+                  'past it'),
     ParameterSpec('rerun_allow_remote_url', 'bool', False, '', '', None, None, 'startup',
                   'read-only: let rerun_url name a host that is not loopback (127.0.0.0/8, '
                   '::1, localhost)'),

@@ -23,7 +23,8 @@ Rerun output: the spectrum, the simulated response and a drawing of the gearbox.
 """
 
 from planet_gear_ros.rerun_output.record import record_file
+from planet_gear_ros.rerun_output.sinks import FileRules
 from planet_gear_ros.rerun_output.streams import RerunOutput
 from planet_gear_ros.rerun_output.tables import mode_names
 
-__all__ = ['RerunOutput', 'mode_names', 'record_file']
+__all__ = ['FileRules', 'RerunOutput', 'mode_names', 'record_file']

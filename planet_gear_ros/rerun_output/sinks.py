@@ -11,6 +11,15 @@ A sink is one ``RecordingStream`` and what it streams to, set by one
 parameter (:data:`SETTINGS`); the helpers here turn rerun's errors into the
 one-line warnings that name that parameter.
 
+A recording file is created by :func:`create_recording`, not by rerun: its
+name is opened relative to an open handle of the recording directory,
+component by component, never following a link (``O_NOFOLLOW``), and created
+exclusively (``O_EXCL``), or, when overwriting is allowed, reopened only if
+it is a regular Rerun recording with one hard link. rerun then writes to that
+very file through ``/proc/self/fd/N``: swapping its name for a link
+afterwards changes nothing, and the handle tells the file's size for the
+disk bounds (``rerun_recording_max_mb``, ``rerun_recording_dir_max_mb``).
+
 A stream whose sink failed (at open or at a flush) is never flushed
 without a timeout, disconnected or dropped again: in rerun 0.41 that hangs
 forever after a mid-stream write error, and so does rerun's own exit
@@ -23,11 +32,15 @@ instead. The process then exits normally.
 
 import atexit
 import ctypes
+import errno
 import os
 import re
 import shutil
+import stat
 import threading
 import weakref
+
+from planet_gear_ros.recording_policy import RRD_MAGIC
 
 from planet_gear_ros.rerun_output.viewer import (kill_group, SinkError, start_viewer,
                                                  viewer_exit_reason)
@@ -135,11 +148,78 @@ def failure_message(kind, setting, reason):
             'back to true')
 
 
-class Sink:
-    """One RecordingStream and what it streams to."""
+_DIRECTORY_FLAGS = os.O_RDONLY | os.O_DIRECTORY | os.O_CLOEXEC
+_FILE_FLAGS = os.O_NOFOLLOW | os.O_CLOEXEC | os.O_NONBLOCK
+# Files of the recording directory counted for its bound (a bounded scan).
+_SCAN_LIMIT = 10000
 
-    def __init__(self, kind, setting, stream, viewer=None, viewer_log=None):
+
+def create_recording(path, directory, overwrite=False):
+    """
+    Return a write handle of the recording file ``path`` inside ``directory``, links unfollowed.
+
+    ``path`` is created (``O_EXCL``); if it exists and ``overwrite`` is true
+    it is reopened and emptied only if it is a regular file with one hard
+    link that starts with :data:`RRD_MAGIC`.
+
+    Raises
+    ------
+    OSError
+        ``ELOOP`` for a link anywhere below ``directory``, ``EEXIST`` for an
+        existing file that may not be overwritten, ``EXDEV`` for a path
+        outside ``directory``, or what the OS said.
+
+    """
+    parts = os.path.relpath(path, directory).split(os.sep)
+    if '..' in parts or os.path.isabs(parts[0]):
+        raise OSError(errno.EXDEV, 'outside the recording directory')
+    folder = os.open(directory, _DIRECTORY_FLAGS)
+    try:
+        for part in parts[:-1]:
+            inner = os.open(part, _DIRECTORY_FLAGS | os.O_NOFOLLOW, dir_fd=folder)
+            os.close(folder)
+            folder = inner
+        try:
+            return os.open(parts[-1], os.O_WRONLY | os.O_CREAT | os.O_EXCL | _FILE_FLAGS, 0o644,
+                           dir_fd=folder)
+        except FileExistsError:
+            if not overwrite:
+                raise
+        handle = os.open(parts[-1], os.O_RDWR | _FILE_FLAGS, dir_fd=folder)
+        status = os.fstat(handle)
+        if (not stat.S_ISREG(status.st_mode) or status.st_nlink != 1
+                or os.pread(handle, len(RRD_MAGIC), 0) != RRD_MAGIC):
+            os.close(handle)
+            raise OSError(errno.EEXIST, 'exists and is not a Rerun recording with one link')
+        os.ftruncate(handle, 0)
+        return handle
+    finally:
+        os.close(folder)
+
+
+def directory_bytes(directory):
+    """Return the bytes held by the regular files directly in ``directory`` (a bounded scan)."""
+    total = 0
+    try:
+        with os.scandir(directory) as entries:
+            for count, entry in enumerate(entries):
+                if count >= _SCAN_LIMIT:
+                    break
+                if entry.is_file(follow_symlinks=False):
+                    total += entry.stat(follow_symlinks=False).st_size
+    except OSError:
+        pass
+    return total
+
+
+class Sink:
+    """One RecordingStream and what it streams to; ``handle`` is a file's own descriptor."""
+
+    def __init__(self, kind, setting, stream, viewer=None, viewer_log=None, handle=None,
+                 budget=None):
         self.kind = kind
+        self.handle = handle
+        self.budget = budget                    # bytes the file may grow to
         self.parameter = dict(SETTINGS)[kind]
         self.setting = setting
         self.stream = stream
@@ -148,10 +228,27 @@ class Sink:
         self.revisions = 0                      # revision headers logged to it
         self.planets = 0                        # highest planet number drawn so far
 
+    def size(self):
+        """Return the bytes written to the file so far (0 for other sinks)."""
+        return os.fstat(self.handle).st_size if self.handle is not None else 0
 
-def open_sink(rr, kind, setting, blueprint, recording_id):
+    def over_budget(self):
+        """Return True for a file that has reached its bytes budget."""
+        return self.budget is not None and self.size() >= self.budget
+
+    def release(self):
+        """Close the file's own descriptor (rerun holds its own)."""
+        if self.handle is not None:
+            os.close(self.handle)
+            self.handle = None
+
+
+def open_sink(rr, kind, setting, blueprint, recording_id, files=None):
     """
     Open the sink ``kind`` at ``setting`` with the default ``blueprint``.
+
+    ``files`` is a :class:`FileRules` (directory, overwrite, bytes bounds);
+    None: the directory of ``setting``, no overwriting, no bounds.
 
     Returns
     -------
@@ -164,11 +261,23 @@ def open_sink(rr, kind, setting, blueprint, recording_id):
         and a started viewer killed.
 
     """
+    files = files or FileRules(os.path.dirname(os.path.abspath(setting)))
+    handle = budget = None
+    if kind == 'file':
+        budget = files.budget(setting)
+        if budget <= 0:
+            raise SinkError(f'rerun_recording_dir {files.directory} holds the most bytes '
+                            f'rerun_recording_dir_max_mb allows ({files.directory_limit:.0f})')
+        try:
+            handle = create_recording(setting, files.directory, files.overwrite)
+        except OSError as error:
+            raise SinkError(f'{error.strerror} (os error {error.errno})') from None
     stream = new_stream(rr, recording_id)
     viewer = viewer_log = None
     try:
         if kind == 'file':
-            stream.save(setting, default_blueprint=blueprint)
+            # rerun opens the very file created above, whatever its name is now.
+            stream.save(f'/proc/self/fd/{handle}', default_blueprint=blueprint)
         elif kind == 'url':
             stream.connect_grpc(setting, default_blueprint=blueprint)
         else:
@@ -183,5 +292,42 @@ def open_sink(rr, kind, setting, blueprint, recording_id):
         # Never dropped: a stream whose sink broke may hang in its Drop.
         quarantine(stream)
         kill_group(viewer)
+        if handle is not None:
+            os.close(handle)
         raise SinkError(reason) from None
-    return Sink(kind, setting, stream, viewer, viewer_log)
+    return Sink(kind, setting, stream, viewer, viewer_log, handle, budget)
+
+
+class FileRules:
+    """
+    Where recording files may be created and how large they may grow.
+
+    Parameters
+    ----------
+    directory : str
+        The recording directory (``rerun_recording_dir``).
+    overwrite : bool
+        ``rerun_recording_overwrite``.
+    file_limit, directory_limit : float
+        Bytes one file, and all files directly in ``directory``, may hold
+        (``rerun_recording_max_mb``, ``rerun_recording_dir_max_mb``); inf: no bound.
+
+    """
+
+    def __init__(self, directory, overwrite=False, file_limit=float('inf'),
+                 directory_limit=float('inf')):
+        self.directory = directory
+        self.overwrite = overwrite
+        self.file_limit = file_limit
+        self.directory_limit = directory_limit
+
+    def budget(self, path):
+        """Return the bytes a new recording at ``path`` may grow to."""
+        used = directory_bytes(self.directory) if self.directory_limit < float('inf') else 0
+        try:
+            # An overwritten file gives its bytes back.
+            if os.path.dirname(os.path.abspath(path)) == os.path.abspath(self.directory):
+                used -= os.lstat(path).st_size
+        except OSError:
+            pass
+        return min(self.file_limit, self.directory_limit - used)

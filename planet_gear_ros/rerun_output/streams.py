@@ -92,12 +92,16 @@ class RerunOutput(Worker):
         failed.
     revision_limit : int
         Revisions one recording file holds (RECORDING_REVISION_LIMIT).
+    files : FileRules, optional
+        The recording directory, overwriting and the bytes bounds of the
+        files; None: each file's own directory, no overwriting, no bounds.
 
     """
 
     def __init__(self, warn, info=None, flush_timeout_s=FLUSH_TIMEOUT_S,
-                 revision_limit=RECORDING_REVISION_LIMIT):
+                 revision_limit=RECORDING_REVISION_LIMIT, files=None):
         self._warn = warn
+        self._files = files
         self._info = info or (lambda message: None)
         self._flush_timeout_s = flush_timeout_s
         self._revision_limit = revision_limit

@@ -34,8 +34,8 @@ class Worker:
     Expects ``_condition``, ``_jobs``, ``_point``, ``_extras``, ``_point_flushed_s``,
     ``_busy``, ``_closing``, ``_close_deadline``, ``_settings``, ``_sinks``,
     ``_warned``, ``_healthy_close``, ``_stats``, ``_first_samples``,
-    ``_warn``, ``_info``, ``_flush_timeout_s``, ``_revision_limit`` and
-    ``_recording_id``.
+    ``_warn``, ``_info``, ``_flush_timeout_s``, ``_revision_limit``,
+    ``_files`` (:class:`~.sinks.FileRules`) and ``_recording_id``.
     """
 
     def _report(self, kind, message, key=None):
@@ -61,14 +61,23 @@ class Worker:
                 pass
         self._sinks.pop(sink.kind, None)
         quarantine(sink.stream)
+        sink.release()
         kill_group(sink.viewer)
         self._healthy_close = False
         self._report(kind, failure_message(sink.kind, sink.setting, reason),
                      key=(sink.parameter, sink.setting, kind))
 
     def _superseded(self):
+        """Return True when a newer revision, a close or a changed open sink waits."""
         with self._condition:
-            return any(not job.reconfigure for job in self._jobs) or self._closing
+            return self._closing or any(
+                not job.reconfigure or self._changes_open_sink(job) for job in self._jobs)
+
+    def _changes_open_sink(self, job):
+        # Clearing or moving rerun_recording_path stops the stream to the
+        # old file at the next part (a newly added sink cuts nothing short).
+        return any(getattr(job.parameters, name) != self._settings[kind]
+                   for kind, name in SETTINGS if kind in self._sinks)
 
     def _closing_now(self):
         with self._condition:
@@ -130,6 +139,12 @@ class Worker:
 
     def _flush(self, sink):
         sink.stream.flush(timeout_sec=self._remaining(self._flush_timeout_s))
+        if sink.over_budget():
+            self._finalise(sink)
+            self._report('file_limit', f'rerun_recording_path: {sink.setting} reached '
+                         f'{sink.size()} bytes, the most it may hold (rerun_recording_max_mb, '
+                         'rerun_recording_dir_max_mb); it is finalised and recording stops '
+                         'until rerun_recording_path changes', key=('file_limit', sink.setting))
 
     def _check_limit(self):
         """Finalise the recording file once it holds the most revisions it may."""
@@ -303,7 +318,8 @@ class Worker:
     def _open(self, kind, setting, extent):
         rr = load_rerun()
         try:
-            sink = open_sink(rr, kind, setting, blueprint(extent), self._recording_id)
+            sink = open_sink(rr, kind, setting, blueprint(extent), self._recording_id,
+                             self._files)
         except SinkError as error:
             self._report(f'{kind}_open', failure_message(kind, setting, str(error)),
                          key=(dict(SETTINGS)[kind], setting, 'open'))
@@ -323,6 +339,7 @@ class Worker:
             self._fail(sink, 'finalise', 'finalising did not complete')
             return
         kill_group(sink.viewer)
+        sink.release()
         self._sinks.pop(sink.kind, None)
         self._info(f'{sink.parameter}: closed '
                    f'{sink.setting if sink.kind != "spawn" else "the viewer"}')

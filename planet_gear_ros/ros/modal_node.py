@@ -44,7 +44,7 @@ from planet_gear_ros.core.revision import compute_revision, needs_revision
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.recording_policy import RecordingPolicy
-from planet_gear_ros.rerun_output import RerunOutput
+from planet_gear_ros.rerun_output import FileRules, RerunOutput
 from planet_gear_ros.ros.calibration import Calibration
 from planet_gear_ros.ros.messages import (create_output_publisher, frequencies_message,
                                           modes_message, sensitivities_message)
@@ -125,7 +125,10 @@ class ModalNode(Node):
                                                       'frequency_sensitivities')
         self._published_table = None
         self._rerun = RerunOutput(warn=self.get_logger().warning,
-                                  info=self.get_logger().info)
+                                  info=self.get_logger().info, files=FileRules(
+                                      self._policy.directory, self._policy.overwrite,
+                                      parameters.rerun_recording_max_mb * 1e6,
+                                      parameters.rerun_recording_dir_max_mb * 1e6))
         self._operation = OperationMonitor(self, submit_point=self._rerun.submit_point)
         self._calibration = Calibration(self, submit_log=self._rerun.submit_log)
         # One publication per accepted request: the set_parameters service
