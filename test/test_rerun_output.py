@@ -414,8 +414,9 @@ def test_bad_recording_paths_warn_once_and_a_valid_path_works(tmp_path):
         submit(output, 3, base.replace(rerun_recording_path='/dev/full', pin_stiffness=6e9))
         assert output.wait_idle(30)
         assert len(log.warnings) == 2
+        # Not a regular file: never opened (the policy refuses it first in the node).
         assert log.warnings[1].startswith('rerun_recording_path: cannot write /dev/full: '
-                                          'No space left on device')
+                                          'exists and is not a regular file')
     good = tmp_path / 'good.rrd'
     submit(output, 4, base.replace(rerun_recording_path=str(good)))
     assert output.wait_idle(30)

@@ -20,6 +20,7 @@ factor per mode.
 """
 
 import dataclasses
+import re
 
 import numpy as np
 
@@ -272,7 +273,8 @@ def excitation(text, spectrum):
         return Excitation.all_modes(MODE_AMPLITUDE)
     n = len(spectrum.frequencies_hz)
     if kind == 'mode' and len(words) == 2:
-        if not words[1].isdigit() or not 1 <= int(words[1]) <= n:
+        # Six ASCII digits at most: int() of a long (or non-ASCII) digit string raises.
+        if not re.fullmatch('[0-9]{1,6}', words[1]) or not 1 <= int(words[1]) <= n:
             raise ParameterError('response_excitation',
                                  f'mode K needs a mode number K from 1 to {n}', text)
         index = int(words[1]) - 1

@@ -187,10 +187,13 @@ def create_recording(path, directory, overwrite=False):
                 raise
         handle = os.open(parts[-1], os.O_RDWR | _FILE_FLAGS, dir_fd=folder)
         status = os.fstat(handle)
-        if (not stat.S_ISREG(status.st_mode) or status.st_nlink != 1
-                or os.pread(handle, len(RRD_MAGIC), 0) != RRD_MAGIC):
+        problem = ('exists and is not a regular file' if not stat.S_ISREG(status.st_mode) else
+                   'exists with more than one hard link' if status.st_nlink != 1 else
+                   'exists and is not a Rerun recording'
+                   if os.pread(handle, len(RRD_MAGIC), 0) != RRD_MAGIC else None)
+        if problem:
             os.close(handle)
-            raise OSError(errno.EEXIST, 'exists and is not a Rerun recording with one link')
+            raise OSError(errno.EEXIST, problem)
         os.ftruncate(handle, 0)
         return handle
     finally:
@@ -248,7 +251,8 @@ def open_sink(rr, kind, setting, blueprint, recording_id, files=None):
     Open the sink ``kind`` at ``setting`` with the default ``blueprint``.
 
     ``files`` is a :class:`FileRules` (directory, overwrite, bytes bounds);
-    None: the directory of ``setting``, no overwriting, no bounds.
+    None: the directory of ``setting``, an existing recording overwritten
+    (the caller checked the name), no bounds.
 
     Returns
     -------
@@ -261,9 +265,9 @@ def open_sink(rr, kind, setting, blueprint, recording_id, files=None):
         and a started viewer killed.
 
     """
-    files = files or FileRules(os.path.dirname(os.path.abspath(setting)))
     handle = budget = None
     if kind == 'file':
+        files = files or FileRules(os.path.dirname(os.path.abspath(setting)), overwrite=True)
         budget = files.budget(setting)
         if budget <= 0:
             raise SinkError(f'rerun_recording_dir {files.directory} holds the most bytes '

@@ -94,7 +94,7 @@ class RerunOutput(Worker):
         Revisions one recording file holds (RECORDING_REVISION_LIMIT).
     files : FileRules, optional
         The recording directory, overwriting and the bytes bounds of the
-        files; None: each file's own directory, no overwriting, no bounds.
+        files; None: each file's own directory, recordings overwritten, no bounds.
 
     """
 

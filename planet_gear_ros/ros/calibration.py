@@ -40,6 +40,33 @@ MEASURED_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE)
 #: Longest wait for a running fit when the node is destroyed (s).
 CLOSE_TIMEOUT_S = 5.0
+#: Most frequencies one measurement may hold (a spectrum has at most ~200 modes).
+MAX_MEASURED = 1024
+#: Range of a measured frequency (Hz): wider than any gearbox's, narrow
+#: enough that the fit's squares and ratios stay finite.
+MEASURED_RANGE_HZ = (1.0e-6, 1.0e9)
+
+
+def measured_from_message(data):
+    """
+    Return the measured frequencies (Hz) of a ``measured_frequencies`` message, checked.
+
+    Raises
+    ------
+    ParameterError
+        Naming the topic: too many values (counted before reading any), or
+        one that is not a finite frequency in :data:`MEASURED_RANGE_HZ`.
+
+    """
+    if len(data) > MAX_MEASURED:
+        raise ParameterError(MEASURED_TOPIC, f'holds {len(data)} values, more than the '
+                             f'{MAX_MEASURED} accepted')
+    measured = checked_measured(data, MEASURED_TOPIC)
+    low, high = MEASURED_RANGE_HZ
+    if measured.min() < low or measured.max() > high:
+        raise ParameterError(MEASURED_TOPIC, f'frequencies must lie in [{low:g}, {high:g}] Hz',
+                             measured.tolist())
+    return measured.tolist()
 
 
 def result_json(result, revision, applied):
@@ -98,7 +125,7 @@ class Calibration:
     def _on_measured(self, message):
         logger = self._node.get_logger()
         try:
-            measured = checked_measured(message.data, MEASURED_TOPIC).tolist()
+            measured = measured_from_message(message.data)
         except ParameterError as error:
             logger.warning(f'{error}; ignored, nothing fitted')
             return

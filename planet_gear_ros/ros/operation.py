@@ -40,6 +40,7 @@ from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, Pu
                                                         stale_status, STATUS_NAME)
 from planet_gear_ros.core.operation.resonance import (OK, SpeedError, speed_from_joint_state,
                                                       STALE, WARN)
+from planet_gear_ros.core.quoting import reason_kind
 from planet_gear_ros.ros.messages import critical_speeds_message, create_output_publisher
 from rclpy.qos import (DurabilityPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
@@ -56,7 +57,7 @@ PUBLISH_PERIOD_S = 1.0
 #: How often the timer looks for staleness and the periodic status (s):
 #: STALE shows at most this long after speed_timeout.
 CHECK_PERIOD_S = 0.1
-#: A refusal of one kind (source and rule) is logged at most this often (s).
+#: A refusal of one kind (source, kind of rule) is logged at most this often (s).
 WARN_INTERVAL_S = 5.0
 #: The live operating point goes to Rerun at most this often (s): 20 Hz.
 POINT_INTERVAL_S = 0.05
@@ -93,7 +94,8 @@ class RefusalLog:
     """
     Warn about refused speed samples without flooding the log.
 
-    The first refusal of a kind (source and rule) is warned at once; later
+    The first refusal of a kind (source and :func:`~planet_gear_ros.core.quoting.reason_kind`
+    of the rule) is warned at once; later
     ones of that kind within ``interval_s`` are counted, and the next
     warning says how many there were.
     """
@@ -105,7 +107,8 @@ class RefusalLog:
 
     def __call__(self, error, now_s):
         """Warn about ``error`` (:class:`SpeedError`) refused at ``now_s`` (monotonic s)."""
-        key = (error.source, error.rule)
+        # By kind, not by text: the rule quotes what the peer sent.
+        key = (error.source, reason_kind(error.rule))
         last = self._kinds.get(key)
         if last is not None and now_s - last[0] < self._interval_s:
             last[1] += 1
