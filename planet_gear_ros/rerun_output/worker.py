@@ -140,9 +140,10 @@ class Worker:
     def _flush(self, sink):
         sink.stream.flush(timeout_sec=self._remaining(self._flush_timeout_s))
         if sink.over_budget():
+            size = sink.size()
             self._finalise(sink)
             self._report('file_limit', f'rerun_recording_path: {sink.setting} reached '
-                         f'{sink.size()} bytes, the most it may hold (rerun_recording_max_mb, '
+                         f'{size} bytes, the most it may hold (rerun_recording_max_mb, '
                          'rerun_recording_dir_max_mb); it is finalised and recording stops '
                          'until rerun_recording_path changes', key=('file_limit', sink.setting))
 
