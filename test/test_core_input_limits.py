@@ -112,7 +112,9 @@ def test_a_long_list_of_numbers_is_refused_by_its_count():
 
 
 def test_long_names_and_strings_are_refused():
-    assert 'text longer than 4096' in refused('diagnostic_hardware_id', 'x' * 10 ** 6)
+    assert 'text longer than 256' in refused('diagnostic_hardware_id', 'x' * 10 ** 6)
+    assert 'text longer than 4096' in refused('rerun_recording_path', 'x' * 10 ** 6)
+    assert coerce(SPECS['diagnostic_hardware_id'], 'x' * 256) == 'x' * 256
     assert 'longer than 256 characters' in refused('fit_parameters', ['x' * 10 ** 5])
 
 

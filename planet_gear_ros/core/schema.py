@@ -26,6 +26,11 @@ MAX_YAML_DEPTH = 32
 #: of every parameter's name with room to spare.
 TEXT_LIMITS = {'int': 64, 'float': 64, 'bool': 8, 'str': 4096, 'float_array': 4096,
                'str_array': 8192}
+#: Tighter limits of strings that are names, not paths: what reaches
+#: /diagnostics (hardware id, joint) and the choices (a few words).
+NAME_TEXT_LIMITS = {'diagnostic_hardware_id': 256, 'speed_joint_name': 256,
+                    'response_excitation': 256, 'model': 64, 'held_member': 64,
+                    'driven_member': 64}
 #: Most elements of an array value, and longest element of a list of names.
 MAX_ITEMS = 256
 MAX_NAME_LENGTH = 256
@@ -174,7 +179,8 @@ def _check_number(spec, given, integer):
 
 def check_text_size(spec, text):
     """
-    Refuse a text longer than :data:`TEXT_LIMITS` allows for ``spec``'s kind.
+    Refuse a text longer than :data:`TEXT_LIMITS` allows for ``spec``'s kind
+    (:data:`NAME_TEXT_LIMITS` for ``spec``'s name, if there).
 
     Raises
     ------
@@ -182,7 +188,7 @@ def check_text_size(spec, text):
         Naming the parameter, the limit and the text's length (a short prefix quoted).
 
     """
-    limit = TEXT_LIMITS[spec.kind]
+    limit = NAME_TEXT_LIMITS.get(spec.name, TEXT_LIMITS[spec.kind])
     if isinstance(text, str) and len(text) > limit:
         raise ParameterError(spec.name, f'text longer than {limit} characters '
                              f'({len(text)}) is not accepted', text)
