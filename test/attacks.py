@@ -15,13 +15,72 @@ and ``measured`` (a ``measured_frequencies`` publisher); it returns the
 
 import dataclasses
 import os
+from types import SimpleNamespace
 
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rclpy.parameter import get_parameter_value
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from ros_harness import NodeProcess, OperationProbe
 from std_msgs.msg import Float64MultiArray
 
-#: A peer's sink settings for the node under attack (startup, read-only).
+#: The bound of one recording file of the node under attack (startup, read-only).
 RECORDING_MAX_MB = 5.0
+MEASURED_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+
+
+def start_target(root):
+    """
+    Start the node under attack in ``root``, and a probe; return the ``target``.
+
+    Confined to ``root/recordings``, with overwriting allowed (so that the
+    hard-link attack means something), a RECORDING_MAX_MB file bound, a
+    speed joint (joint_states is read) and a fit parameter; ``root/outside``
+    holds a file that starts like a recording.
+    """
+    folder, outside = root / 'recordings', root / 'outside'
+    folder.mkdir()
+    outside.mkdir()
+    (outside / 'recording.rrd').write_bytes(b'RRF2' + b'\0' * 64)
+    node = NodeProcess(root, '-p', f'rerun_recording_dir:={folder}',
+                       '-p', 'rerun_recording_overwrite:=true',
+                       '-p', f'rerun_recording_max_mb:={RECORDING_MAX_MB}',
+                       '-p', 'speed_joint_name:=input_shaft',
+                       '-p', 'fit_parameters:=[planet_mass]')
+    probe = OperationProbe()
+    probe.wait_for_services()
+    probe.next_frequencies(0)
+    measured = probe.node.create_publisher(Float64MultiArray, 'measured_frequencies',
+                                           MEASURED_QOS)
+    probe.spin_until(lambda: measured.get_subscription_count() > 0, what='the node')
+    probe.spin_until(lambda: probe.joints.get_subscription_count() > 0, what='joint_states')
+    return SimpleNamespace(node=node, probe=probe, folder=folder, outside=outside,
+                           measured=measured, before=snapshot(outside))
+
+
+def rss(process):
+    """Resident memory of ``process`` (bytes), from /proc."""
+    with open(f'/proc/{process.pid}/status') as status:
+        for line in status:
+            if line.startswith('VmRSS:'):
+                return int(line.split()[1]) * 1024
+    raise AssertionError('no VmRSS')
+
+
+def snapshot(folder):
+    """Mode, size and mtime of every entry under ``folder`` (links unfollowed)."""
+    entries = {}
+    for root, dirs, files in os.walk(folder):
+        for name in dirs + files:
+            path = os.path.join(root, name)
+            status = os.lstat(path)
+            entries[path] = (status.st_mode, status.st_size, status.st_mtime_ns)
+    return entries
+
+
+def log_size(node):
+    """Bytes the node has written to stdout and stderr."""
+    return node.stdout_path.stat().st_size + node.stderr_path.stat().st_size
 
 
 def alias_chain(levels, width=9):

@@ -12,73 +12,26 @@ attack are bench/bench_15_attacks.py's. Startup files are attacked through
 the launcher: one line on stderr, exit status 2.
 """
 
-import os
 import time
-from types import SimpleNamespace
 
-from attacks import alias_chain, ATTACKS, RECORDING_MAX_MB
+from attacks import (alias_chain, ATTACKS, log_size, RECORDING_MAX_MB, rss, snapshot,
+                     start_target)
 import pytest
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from ros_harness import CONFIG, NodeProcess, OperationProbe  # noqa: I100
-from std_msgs.msg import Float64MultiArray
+from ros_harness import CONFIG, NodeProcess  # noqa: I100
 
 pytestmark = pytest.mark.usefixtures('ros')
 MB = 1 << 20
 #: Log growth allowed per attack (bytes): a few lines of at most ~1 kB.
 LOG_LIMIT = 8 << 10
 REASON_LIMIT = 600
-MEASURED_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-
-
-def rss(process):
-    """Resident memory of ``process`` (bytes), from /proc."""
-    with open(f'/proc/{process.pid}/status') as status:
-        for line in status:
-            if line.startswith('VmRSS:'):
-                return int(line.split()[1]) * 1024
-    raise AssertionError('no VmRSS')
-
-
-def snapshot(folder):
-    """Names, sizes and contents' start of every entry under ``folder`` (links unfollowed)."""
-    entries = {}
-    for root, dirs, files in os.walk(folder):
-        for name in dirs + files:
-            path = os.path.join(root, name)
-            status = os.lstat(path)
-            entries[path] = (status.st_mode, status.st_size, status.st_mtime_ns)
-    return entries
-
-
-def log_size(node):
-    return node.stdout_path.stat().st_size + node.stderr_path.stat().st_size
 
 
 @pytest.fixture(scope='module')
 def target(ros, tmp_path_factory):
-    root = tmp_path_factory.mktemp('attacks')
-    folder, outside = root / 'recordings', root / 'outside'
-    folder.mkdir()
-    outside.mkdir()
-    (outside / 'recording.rrd').write_bytes(b'RRF2' + b'\0' * 64)     # looks like one
-    node = NodeProcess(root, '-p', f'rerun_recording_dir:={folder}',
-                       '-p', 'rerun_recording_overwrite:=true',
-                       '-p', f'rerun_recording_max_mb:={RECORDING_MAX_MB}',
-                       '-p', 'speed_joint_name:=input_shaft',
-                       '-p', 'fit_parameters:=[planet_mass]')
-    probe = OperationProbe()
-    probe.wait_for_services()
-    probe.next_frequencies(0)
-    measured = probe.node.create_publisher(Float64MultiArray, 'measured_frequencies',
-                                           MEASURED_QOS)
-    probe.spin_until(lambda: measured.get_subscription_count() > 0, what='the node')
-    probe.spin_until(lambda: probe.joints.get_subscription_count() > 0, what='joint_states')
-    state = SimpleNamespace(node=node, probe=probe, folder=folder, outside=outside,
-                            measured=measured, before=snapshot(outside))
+    state = start_target(tmp_path_factory.mktemp('attacks'))
     yield state
-    probe.close()
-    assert node.stop() == 0 and 'Traceback' not in node.output()
+    state.probe.close()
+    assert state.node.stop() == 0 and 'Traceback' not in state.node.output()
 
 
 @pytest.mark.parametrize('attack', ATTACKS, ids=[a.name for a in ATTACKS])
