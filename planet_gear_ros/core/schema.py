@@ -36,6 +36,31 @@ MAX_ITEMS = 256
 MAX_NAME_LENGTH = 256
 
 
+# Quoted scalars and comments (skipped), and the flow brackets (counted).
+_FLOW_TOKENS = re.compile(r"""'[^']*'|"(?:[^"\\]|\\.)*"|(?:^|(?<=\s))#[^\n]*|[\[\]{}]""",
+                          re.M)
+
+
+def flow_depth_exceeded(text, limit=MAX_YAML_DEPTH):
+    """
+    Return True if the flow collections of YAML ``text`` nest deeper than ``limit``.
+
+    A linear scan before the parser: PyYAML's scanner costs time in
+    proportion to the nesting for every token (0.25 s at 600 levels, seconds
+    at 2 000), so deep nesting is refused before it is parsed.
+    """
+    depth = 0
+    for match in _FLOW_TOKENS.finditer(text):
+        token = match.group()
+        if token in '[{':
+            depth += 1
+            if depth > limit:
+                return True
+        elif token in ']}':
+            depth = max(depth - 1, 0)
+    return False
+
+
 class RosYamlLoader(yaml.SafeLoader):
     """
     YAML 1.1 loader that also reads 4.0e9, 1e-3 and -.5 as floats, as ROS does.
@@ -205,6 +230,9 @@ def load_yaml_text(spec, text):
 
     """
     check_text_size(spec, text)
+    if flow_depth_exceeded(text):
+        raise ParameterError(spec.name, f'is not accepted: nests deeper than {MAX_YAML_DEPTH} '
+                             'levels', text)
     try:
         return yaml.load(text, Loader=RosYamlLoader)
     except yaml.composer.ComposerError as error:
