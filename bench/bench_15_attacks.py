@@ -7,7 +7,8 @@ The attacks of test/attacks.py, one after another, against one node
 (confined recording directory, overwriting allowed, 5 MB file bound). During
 each attack, and for ATTACK_WINDOW_S after it was answered, the probe sends
 a ``get_parameters`` request every PING_PERIOD_S from the same executor and
-times each answer. Reported per attack: answer time p50 / p99 / max, the
+times each answer (one unanswered after LOST_AFTER_S counts as lost).
+Reported per attack: answer time p50 / p99 / max, the
 node's resident memory growth, its log growth, and whether anything outside
 the recording directory changed. Targets (issue 21): p99 <= 100 ms, max
 <= 1 s, memory growth <= 50 MB, log growth <= a few kB per attack, nothing
@@ -28,6 +29,7 @@ sys.path.insert(0, str(HERE.parent / 'test'))
 
 PING_PERIOD_S = 0.02
 ATTACK_WINDOW_S = 2.0
+LOST_AFTER_S = 5.0
 P99_TARGET_S = 0.1
 MAX_TARGET_S = 1.0
 MEMORY_TARGET = 50 * 2 ** 20
@@ -56,12 +58,14 @@ def _run_attack(target, attack, window_s):
             pending.remove((sent, future))
         if done_at is None and all(f.done() for f in futures):
             done_at = now
-        if done_at is not None and now - done_at >= window_s and not pending:
+        if done_at is not None and now - done_at >= window_s and all(
+                now - sent > LOST_AFTER_S for sent, _ in pending):
             break
-    times += [time.monotonic() - sent for sent, _ in pending]      # unanswered: as waited
+    # Unanswered after LOST_AFTER_S: lost (counted apart, never answered late).
+    lost = len(pending)
     answers = np.asarray(times)
     return {
-        'pings': len(times), 'p50_ms': float(np.percentile(answers, 50) * 1e3),
+        'pings': len(times), 'lost': lost, 'p50_ms': float(np.percentile(answers, 50) * 1e3),
         'p99_ms': float(np.percentile(answers, 99) * 1e3), 'max_ms': float(answers.max() * 1e3),
         'memory_growth_mb': (rss(target.node.process) - memory) / 2 ** 20,
         'log_growth_kb': (log_size(target.node) - log) / 1024,
@@ -113,13 +117,13 @@ def main(results_dir, quick=False):
         ok = (run['p99_ms'] <= P99_TARGET_S * 1e3 and run['max_ms'] <= MAX_TARGET_S * 1e3
               and run['memory_growth_mb'] * 2 ** 20 <= MEMORY_TARGET
               and run['log_growth_kb'] * 1024 <= LOG_TARGET and run['outside_unchanged']
-              and run['answered'])
+              and run['answered'] and run['lost'] == 0)
         met &= ok
-        rows.append(f'{name:38s} {run["pings"]:5d} {run["p50_ms"]:7.1f} {run["p99_ms"]:7.1f} '
+        rows.append(f'{name:38s} {run["pings"]:5d} {run["lost"]:4d} {run["p50_ms"]:7.1f} {run["p99_ms"]:7.1f} '
                     f'{run["max_ms"]:7.1f} {run["memory_growth_mb"]:+7.1f} '
                     f'{run["log_growth_kb"]:7.2f}  {"yes" if run["outside_unchanged"] else "NO":4s}'
                     f' {"met" if ok else "NOT met"}')
-    header = (f'{"attack":38s} {"pings":>5s} {"p50 ms":>7s} {"p99 ms":>7s} {"max ms":>7s} '
+    header = (f'{"attack":38s} {"pings":>5s} {"lost":>4s} {"p50 ms":>7s} {"p99 ms":>7s} {"max ms":>7s} '
               f'{"RSS MB":>7s} {"log kB":>7s}  outside unchanged')
     table = '\n'.join([header, *rows,
                        f'targets: p99 <= {P99_TARGET_S * 1e3:.0f} ms, max <= '

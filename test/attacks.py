@@ -13,6 +13,7 @@ and ``measured`` (a ``measured_frequencies`` publisher); it returns the
 ``expect`` what the refusal must contain (None: a topic, refused in the log).
 """
 
+import array
 import dataclasses
 import os
 from types import SimpleNamespace
@@ -104,8 +105,12 @@ def _string(name, text):
 
 
 def _measured(values):
+    # Built once, as array('d'): converting 1e6 floats at publish time would
+    # block the probe itself (its pings) for ~0.1 s.
+    message = Float64MultiArray(data=array.array('d', values))
+
     def send(target):
-        target.measured.publish(Float64MultiArray(data=values))
+        target.measured.publish(message)
         return []
     return send
 
@@ -184,7 +189,7 @@ ATTACKS = (
     Attack('measured [1e-300, 1e300]', _measured([1e-300, 1e300]), None,
            log='measured_frequencies: frequencies must lie in'),
     Attack('1e6 measured values, one NaN', _measured([100.0] * 999_999 + [float('nan')]),
-           None, log='measured_frequencies: holds 1000000 values, more than the 1024'),
+           None, log='measured_frequencies: a message of 8000'),
     Attack('100 kB joint names x 20', _joints(20), None,
            log='joint_states: has no joint named'),
     Attack('symlink swap after the check', _symlink_swap, ''),

@@ -31,6 +31,7 @@ from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.ros.messages import create_output_publisher
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64MultiArray, String
 
 MEASURED_TOPIC = 'measured_frequencies'
@@ -45,6 +46,8 @@ MAX_MEASURED = 1024
 #: Range of a measured frequency (Hz): wider than any gearbox's, narrow
 #: enough that the fit's squares and ratios stay finite.
 MEASURED_RANGE_HZ = (1.0e-6, 1.0e9)
+# Serialized size of MAX_MEASURED doubles with room for a layout (bytes).
+MAX_MESSAGE_BYTES = 8 * MAX_MEASURED + 4096
 
 
 def measured_from_message(data):
@@ -113,8 +116,10 @@ class Calibration:
         self._node = node
         self._submit_log = submit_log
         self._publisher = create_output_publisher(node, String, RESULT_TOPIC)
+        # Raw: an oversized message is refused by its size, before rclpy
+        # converts it (8 MB of doubles cost the executor ~0.15 s).
         node.create_subscription(Float64MultiArray, MEASURED_TOPIC, self._on_measured,
-                                 MEASURED_QOS)
+                                 MEASURED_QOS, raw=True)
         self._done = node.create_guard_condition(self._finish)
         self._lock = threading.Lock()
         self._waiting = None
@@ -122,9 +127,13 @@ class Calibration:
         self._outcome = None
         self.fits = 0
 
-    def _on_measured(self, message):
+    def _on_measured(self, serialized):
         logger = self._node.get_logger()
         try:
+            if len(serialized) > MAX_MESSAGE_BYTES:
+                raise ParameterError(MEASURED_TOPIC, f'a message of {len(serialized)} bytes '
+                                     f'holds more than the {MAX_MEASURED} values accepted')
+            message = deserialize_message(serialized, Float64MultiArray)
             measured = measured_from_message(message.data)
         except ParameterError as error:
             logger.warning(f'{error}; ignored, nothing fitted')
