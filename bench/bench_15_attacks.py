@@ -119,12 +119,13 @@ def main(results_dir, quick=False):
               and run['log_growth_kb'] * 1024 <= LOG_TARGET and run['outside_unchanged']
               and run['answered'] and run['lost'] == 0)
         met &= ok
-        rows.append(f'{name:38s} {run["pings"]:5d} {run["lost"]:4d} {run["p50_ms"]:7.1f} {run["p99_ms"]:7.1f} '
-                    f'{run["max_ms"]:7.1f} {run["memory_growth_mb"]:+7.1f} '
-                    f'{run["log_growth_kb"]:7.2f}  {"yes" if run["outside_unchanged"] else "NO":4s}'
-                    f' {"met" if ok else "NOT met"}')
-    header = (f'{"attack":38s} {"pings":>5s} {"lost":>4s} {"p50 ms":>7s} {"p99 ms":>7s} {"max ms":>7s} '
-              f'{"RSS MB":>7s} {"log kB":>7s}  outside unchanged')
+        figures = (f'{run["pings"]:5d} {run["lost"]:4d} {run["p50_ms"]:7.1f} '
+                   f'{run["p99_ms"]:7.1f} {run["max_ms"]:7.1f} '
+                   f'{run["memory_growth_mb"]:+7.1f} {run["log_growth_kb"]:7.2f}')
+        outside = 'yes' if run['outside_unchanged'] else 'NO'
+        rows.append(f'{name:38s} {figures}  {outside:4s} {"met" if ok else "NOT met"}')
+    header = (f'{"attack":38s} {"pings":>5s} {"lost":>4s} {"p50 ms":>7s} {"p99 ms":>7s} '
+              f'{"max ms":>7s} {"RSS MB":>7s} {"log kB":>7s}  outside unchanged')
     table = '\n'.join([header, *rows,
                        f'targets: p99 <= {P99_TARGET_S * 1e3:.0f} ms, max <= '
                        f'{MAX_TARGET_S * 1e3:.0f} ms, RSS growth <= 50 MB, log <= 8 kB, '

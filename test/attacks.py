@@ -85,7 +85,7 @@ def log_size(node):
 
 
 def alias_chain(levels, width=9):
-    """The probe's ``[[&l0 [1,...], &l1 [*l0,...], ...]]``: width**levels leaves."""
+    """Return the probe's ``[[&l0 [1,...], &l1 [*l0,...], ...]]``: width**levels leaves."""
     parts = [f'&l0 [{", ".join(["1"] * width)}]']
     parts += [f'&l{i} [{", ".join([f"*l{i - 1}"] * width)}]' for i in range(1, levels)]
     return f'[[{", ".join(parts)}]]'
@@ -98,7 +98,7 @@ def _text(name, text):
 
 
 def _string(name, text):
-    """A STRING value as a peer sends it (ros2cli's own YAML would fail on it first)."""
+    """Send a STRING value as a peer does (ros2cli's own YAML would fail on it first)."""
     value = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=text)
     return lambda target: [target.probe.client.set_parameters(
         [ParameterMsg(name=name, value=value)])]

@@ -13,6 +13,7 @@ expanded; the legitimate forms stay accepted.
 import math
 import tracemalloc
 
+from attacks import alias_chain
 from planet_gear_ros.core.formulations.planets import MAX_PLANETS
 from planet_gear_ros.core.parameters import Parameters, specs_of
 from planet_gear_ros.core.params_file import (load_ros_yaml, MAX_PARAMS_FILE_BYTES,
@@ -27,15 +28,8 @@ SPECS = specs_of()
 REASON_LIMIT = 400
 
 
-def alias_chain(levels, width=9):
-    """The probe's ``[[&l0 [1,...], &l1 [*l0,...], ...]]``: width**levels leaves."""
-    parts = [f'&l0 [{", ".join(["1"] * width)}]']
-    parts += [f'&l{i} [{", ".join([f"*l{i - 1}"] * width)}]' for i in range(1, levels)]
-    return f'[[{", ".join(parts)}]]'
-
-
 def ros_value(text):
-    """What ``ros2 param set`` sends for ``text``, as the Python value rclpy hands the node."""
+    """Return what ``ros2 param set`` sends for ``text``, as rclpy hands it to the node."""
     message = get_parameter_value(text)
     return {1: message.bool_value, 2: message.integer_value, 3: message.double_value,
             4: message.string_value, 6: list(message.bool_array_value),

@@ -32,7 +32,7 @@ class Log:
 
 @pytest.fixture
 def layout(tmp_path):
-    """(recording directory, an outside file that must never change)."""
+    """Return (recording directory, an outside file that must never change)."""
     folder = tmp_path / 'recordings'
     folder.mkdir()
     outside = tmp_path / 'outside.rrd'

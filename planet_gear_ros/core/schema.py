@@ -204,8 +204,10 @@ def _check_number(spec, given, integer):
 
 def check_text_size(spec, text):
     """
-    Refuse a text longer than :data:`TEXT_LIMITS` allows for ``spec``'s kind
-    (:data:`NAME_TEXT_LIMITS` for ``spec``'s name, if there).
+    Refuse a text longer than ``spec``'s limit.
+
+    The limit is :data:`TEXT_LIMITS` of its kind, or :data:`NAME_TEXT_LIMITS`
+    of its name if there.
 
     Raises
     ------
