@@ -113,3 +113,40 @@ def test_drawing_moves_each_body_by_its_own_coordinates():
     offsets = np.linalg.norm(moved[0, :, :2] - drawing.centres, axis=1)
     assert offsets[-1] == pytest.approx(0.1 * p.planet_radius)
     assert np.all(offsets[:-1] == 0.0)
+
+
+@pytest.mark.parametrize('model', MODELS)
+@pytest.mark.parametrize('count', [3, 4, 5])
+def test_mesh_deflections_are_the_mesh_share_of_the_stiffness(model, count):
+    # Independent of how they are extracted: K minus K with both mesh
+    # stiffnesses set to 0 must be Σ k a aᵀ over the meshes exactly.
+    p = _parameters(model, planet_count=count, planet_angles_deg=[10.0 + 70.0 * i
+                                                                  for i in range(count)])
+    meshes = p.formulation.mesh_deflections(p)
+    n = p.formulation.dof_count(count)
+    assert meshes.sun.shape == meshes.ring.shape == (count, n)
+    unmeshed = p.replace(sun_mesh_stiffness=0.0, ring_mesh_stiffness=0.0)
+    share = p.formulation.stiffness(p) - p.formulation.stiffness(unmeshed)
+    expected = sum((a.T * k) @ a for a, k in ((meshes.sun, meshes.sun_stiffness),
+                                              (meshes.ring, meshes.ring_stiffness)))
+    np.testing.assert_allclose(share, expected, atol=1e-6 * np.abs(share).max())
+    np.testing.assert_array_equal(meshes.sun_stiffness, p.sun_mesh_stiffness)
+    # The gear train's rigid rotation deflects no mesh.
+    rigid = p.formulation.model(p).rigid_motions
+    if rigid.shape[1]:
+        assert np.abs(np.concatenate([meshes.sun, meshes.ring]) @ rigid).max() <= 1e-12 * (
+            np.abs(rigid).max())
+
+
+@pytest.mark.parametrize('model', MODELS)
+def test_supports_with_the_meshes_rebuild_a_stiffness_without_radial_mesh_springs(model):
+    p = _parameters(model)
+    form = p.formulation
+    supports, meshes = form.supports(p), form.mesh_deflections(p)
+    assert len(supports.labels) == len(supports.directions) == len(supports.stiffness)
+    rebuilt = sum((a.T * k) @ a for a, k in (
+        (supports.directions, supports.stiffness), (meshes.sun, meshes.sun_stiffness),
+        (meshes.ring, meshes.ring_stiffness)))
+    extra = {'pust_pesek_radolfova': {'radial_mesh_stiffness': 0.0}}.get(model, {})
+    np.testing.assert_allclose(rebuilt, form.stiffness(p.replace(**extra)),
+                               atol=1e-6 * np.abs(rebuilt).max())

@@ -135,6 +135,54 @@ class Model:
         return len(self.angles_rad)
 
 
+@dataclasses.dataclass(frozen=True)
+class MeshDeflections:
+    """
+    The mesh springs along their lines of action: δ = a · q, V = ½ k δ².
+
+    Row n of ``sun`` (``ring``) is the deflection of planet n's sun-planet
+    (ring-planet) mesh per coordinate, ∂δ/∂q (m per unit of each coordinate:
+    dimensionless for translations, m/rad for rotations); the stiffnesses
+    are those of :meth:`Formulation.stiffness`, so that these meshes'
+    share of K is Σ k a aᵀ. The forced response (:mod:`planet_gear_ros.core.forced`)
+    puts the transmission error e inside these springs, V = ½ k (δ - e)².
+
+    Attributes
+    ----------
+    sun, ring : ndarray, shape (N, n)
+        Deflection vectors of the sun-planet and ring-planet meshes.
+    sun_stiffness, ring_stiffness : ndarray, shape (N,)
+        Their stiffnesses in N/m.
+
+    """
+
+    sun: np.ndarray
+    ring: np.ndarray
+    sun_stiffness: np.ndarray
+    ring_stiffness: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class Supports:
+    """
+    The bearing springs (planet pins or bearings, central supports): f = k a · q.
+
+    Attributes
+    ----------
+    labels : tuple of str
+        One per spring, e.g. ``'planet 1 pin y'``.
+    directions : ndarray, shape (B, n)
+        Deflection of each spring per coordinate, as in :class:`MeshDeflections`.
+    stiffness : ndarray, shape (B,)
+        Stiffnesses in N/m.
+
+    """
+
+    labels: tuple
+    directions: np.ndarray
+    stiffness: np.ndarray
+
+
 class Formulation:
     """
     Base class of a published gearbox model: its parameters and matrices.
@@ -254,6 +302,24 @@ class Formulation:
 
         """
         raise NotImplementedError
+
+    def mesh_deflections(self, values):
+        """
+        Return the :class:`MeshDeflections` of every sun-planet and ring-planet mesh.
+
+        Raises
+        ------
+        NotImplementedError
+            Naming what is missing, for a formulation without mesh springs.
+
+        """
+        raise NotImplementedError(f'formulation {self.name!r} does not supply mesh '
+                                  'deflection vectors (Formulation.mesh_deflections)')
+
+    def supports(self, values):
+        """Return the bearing springs as :class:`Supports` (for bearing forces)."""
+        raise NotImplementedError(f'formulation {self.name!r} does not supply its bearing '
+                                  'springs (Formulation.supports)')
 
     def rigid_motions(self, values):
         """Rigid-body motions q (null vectors of K) as columns, shape (n, r)."""

@@ -44,7 +44,7 @@ import numpy as np
 from planet_gear_ros.core.formulations import lin_parker_blocks as blocks
 from planet_gear_ros.core.formulations import lin_parker_speed_blocks
 from planet_gear_ros.core.formulations import planets
-from planet_gear_ros.core.formulations.base import Body, Formulation
+from planet_gear_ros.core.formulations.base import Body, Formulation, MeshDeflections, Supports
 from planet_gear_ros.core.schema import ParameterError, ParameterSpec
 
 CARRIER, RING, SUN, FIRST_PLANET = 0, 3, 6, 9
@@ -342,6 +342,27 @@ class LinParker(Formulation):
         stiffness = (a.T * k) @ a
         # Exactly symmetric (the product's rounding need not be).
         return 0.5 * (stiffness + stiffness.T)
+
+    def mesh_deflections(self, values):
+        """The sun-planet and ring-planet springs along their lines of action (:func:`springs`)."""
+        a, parameter = _springs_of(values)
+        k = spring_stiffnesses(values, parameter)
+        count = values.planet_count
+        a, k = a[9:].reshape(count, 4, -1), k[9:].reshape(count, 4)
+        return MeshDeflections(a[:, 2], a[:, 3], k[:, 2], k[:, 3])
+
+    def supports(self, values):
+        """The central bearings (x, y, torsion of carrier, ring, sun) and each planet bearing."""
+        a, parameter = _springs_of(values)
+        k = spring_stiffnesses(values, parameter)
+        count = values.planet_count
+        rows = np.concatenate([np.arange(9)] + [9 + 4 * i + np.array([0, 1])
+                                                for i in range(count)])
+        labels = [f'{body} bearing {axis}' for body in ('carrier', 'ring', 'sun')
+                  for axis in ('x', 'y', 'torsion')]
+        labels += [f'planet {i + 1} bearing {axis}' for i in range(count)
+                   for axis in ('radial', 'tangential')]
+        return Supports(tuple(labels), a[rows], k[rows])
 
     def gyroscopic(self, values):
         """G in kg (skew): 2 m J on each body's (x, y) or (ζ, η); enters as Ω G q'."""

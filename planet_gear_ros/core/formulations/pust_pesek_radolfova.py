@@ -38,7 +38,7 @@ import numpy as np
 
 from planet_gear_ros.core.formulations import planets
 from planet_gear_ros.core.formulations import pust_pesek_radolfova_blocks as blocks
-from planet_gear_ros.core.formulations.base import Body, Formulation
+from planet_gear_ros.core.formulations.base import Body, Formulation, MeshDeflections, Supports
 from planet_gear_ros.core.formulations.radial_stiffness import mesh_radial_stiffnesses
 from planet_gear_ros.core.schema import ParameterError, ParameterSpec
 
@@ -256,6 +256,22 @@ class PustPesekRadolfova(Formulation):
                 else values.pin_stiffness * np.asarray(planet_support_scale))
         k, a = spring_vectors(values, pins)
         return (a.T * k) @ a
+
+    def mesh_deflections(self, values):
+        """The tangential mesh springs k1 (ring) and k2 (sun) of :func:`spring_vectors`."""
+        k, a = spring_vectors(values)
+        count = values.planet_count
+        k, a = k[:6 * count].reshape(count, 6), a[:6 * count].reshape(count, 6, -1)
+        return MeshDeflections(a[:, 1], a[:, 0], k[:, 1], k[:, 0])
+
+    def supports(self, values):
+        """Each planet's pin kc (y, x) and the sun support k3 (y, x)."""
+        k, a = spring_vectors(values)
+        count = values.planet_count
+        pins = np.concatenate([6 * i + np.array([4, 5]) for i in range(count)])
+        labels = [f'planet {i + 1} pin {axis}' for i in range(count) for axis in 'yx']
+        rows = np.concatenate([pins, [6 * count, 6 * count + 1]])
+        return Supports(tuple(labels + ['sun support y', 'sun support x']), a[rows], k[rows])
 
     def symmetry_coordinates(self, values):
         """Fourier combinations of the planets' ρ, τ, φ2 (see :func:`symmetry_basis`)."""
