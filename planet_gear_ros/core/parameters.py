@@ -19,6 +19,7 @@ import math
 
 from planet_gear_ros.core.design import settings
 from planet_gear_ros.core.formulations import DEFAULT_MODEL, formulation, FORMULATIONS
+from planet_gear_ros.core.forced import excitation
 from planet_gear_ros.core.formulations.planets import MAX_PLANETS
 from planet_gear_ros.core.operation import gearing
 from planet_gear_ros.core.schema import coerce, ParameterError, ParameterSpec
@@ -41,7 +42,7 @@ COMMON_SCHEMA = (
                   'mode displaced), mode K (only mode K, numbered as in the spectrum table, '
                   'to watch one mode) or impulse DOF (unit velocity of one DOF, e.g. '
                   'impulse y2_1)'),
-) + gearing.OPERATION_SCHEMA + settings.DESIGN_SCHEMA + (
+) + gearing.OPERATION_SCHEMA + excitation.FORCED_SCHEMA + settings.DESIGN_SCHEMA + (
     ParameterSpec('rerun_recording_path', 'str', '', '', '', None, None, 'rerun',
                   'write a Rerun recording to this .rrd file, a name inside '
                   'rerun_recording_dir; empty = none'),
@@ -157,6 +158,7 @@ class Parameters:
         self.__dict__['_formulation'] = form
         form.validate(self)
         gearing.validate(self)
+        excitation.validate(self)
         settings.validate(self)
 
     def __setattr__(self, name, value):

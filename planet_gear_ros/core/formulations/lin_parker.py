@@ -256,7 +256,9 @@ class LinParker(Formulation):
     # The papers give no tooth counts: these fit the pitch radii at one
     # module (2.85 mm, within 0.7 %), with z_r = z_s + 2 z_p and (z_s + z_r)/4
     # whole, so the example system runs without gearing warnings.
-    common_defaults = {'sun_teeth': 27, 'planet_teeth': 35, 'ring_teeth': 97}
+    # 500 N*m on the sun: 3.2 kN per mesh, 6.5 um of static mesh deflection.
+    common_defaults = {'sun_teeth': 27, 'planet_teeth': 35, 'ring_teeth': 97,
+                       'input_torque': 500.0}
     config_notes = (
         'Defaults: the example system of Lin & Parker (1999), Table 1, with',
         'N = 4 (their Table 2 lists N = 3, 4, 5). The radii turn u = r theta into',

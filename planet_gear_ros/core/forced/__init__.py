@@ -1,0 +1,17 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+The gearbox driven by its meshes: forced response to the transmission error.
+
+* :mod:`.excitation`: the static transmission error of every mesh, phased
+  per planet (Parker & Lin 2004), as forces on the coordinates; its
+  parameters.
+* :mod:`.participation`: the modal force of each harmonic of each mesh on
+  every mode, per cluster a basis-independent share; what is driven.
+* :mod:`.steady`: the steady state at one input speed (complex amplitudes,
+  mesh and bearing forces, accelerations, dynamic factor), at rest or on
+  the damped gyroscopic system at carrier speed.
+* :mod:`.runup`: the same over a speed grid (order curves), peaks,
+  half-power amplification factors, a lookup at a live speed, and the
+  separation margin each class needs (API 617 / 613, API 684).
+"""
