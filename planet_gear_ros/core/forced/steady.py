@@ -40,9 +40,23 @@ from planet_gear_ros.core.operation.gearing import Gearing, TWO_PI
 from planet_gear_ros.core.spectrum import modal_analysis
 
 #: Samples of one mesh period per harmonic for the extremes of f(t).
-SAMPLES_PER_HARMONIC = 64
+SAMPLES_PER_HARMONIC = 32
 #: Modes reported as the largest contributors, per harmonic.
 TOP_MODES = 3
+#: Share of the dynamic mesh forces above which a mode takes part (rounding: ~1e-16).
+RESONANT_SHARE = 1e-9
+
+
+def _parabola_peak(values, index):
+    """Vertex of the parabola through the samples around ``index`` (periodic, last axis)."""
+    rows = np.arange(values.shape[0])
+    count = values.shape[1]
+    before, at, after = (values[rows, (index - 1) % count], values[rows, index],
+                         values[rows, (index + 1) % count])
+    curvature = 2.0 * at - before - after
+    with np.errstate(divide='ignore', invalid='ignore'):
+        lift = np.where(curvature > 0, (after - before) ** 2 / (8.0 * curvature), 0.0)
+    return at + lift
 
 
 def period_extremes(amplitudes, harmonics):
@@ -57,20 +71,32 @@ def period_extremes(amplitudes, harmonics):
     Returns
     -------
     (maximum, minimum) : ndarray, shape (...)
-        Sampled at SAMPLES_PER_HARMONIC K points per period (within
-        1 - cos(π / (64 K)) of the exact extremes).
+        From SAMPLES_PER_HARMONIC K samples per period, the best one refined
+        by the parabola through it and its neighbours (relative error of
+        order (π / (32 K))⁴).
 
     """
     harmonics = np.asarray(harmonics)
     theta = np.linspace(0.0, TWO_PI, SAMPLES_PER_HARMONIC * harmonics.max(), endpoint=False)
     phase = harmonics[:, None] * theta
-    values = amplitudes.real @ np.cos(phase) - amplitudes.imag @ np.sin(phase)
-    return values.max(axis=-1), values.min(axis=-1)
+    shape = amplitudes.shape[:-1]
+    flat = amplitudes.reshape(-1, len(harmonics))
+    parts = np.concatenate([flat.real, flat.imag], axis=1)
+    values = parts @ np.concatenate([np.cos(phase), -np.sin(phase)])
+    high = _parabola_peak(values, values.argmax(axis=1))
+    low = -_parabola_peak(-values, values.argmin(axis=1))
+    return high.reshape(shape), low.reshape(shape)
 
 
 @dataclasses.dataclass(frozen=True)
 class Contribution:
-    """One mode's share of the dynamic mesh forces of one harmonic (``share`` of their sum)."""
+    """
+    One mode's share of the dynamic mesh forces of one harmonic (``share`` of their sum).
+
+    ``mode_number`` (1-based) is the rest mode; at carrier speed the rest
+    mode the complex mode is mostly made of, ``frequency_hz`` the latter's
+    |Im λ| / 2π.
+    """
 
     mode_number: int
     frequency_hz: float
@@ -112,6 +138,9 @@ class SteadyState:
         W + min f < 0: the teeth separate and the linear model does not hold.
     contributions : tuple of tuple of Contribution
         Per harmonic the largest TOP_MODES.
+    resonant : tuple of Contribution or None
+        Per harmonic the mode nearest its frequency among those with a
+        share above RESONANT_SHARE (None: nothing is driven).
 
     """
 
@@ -132,6 +161,7 @@ class SteadyState:
     load_factor: np.ndarray
     contact_loss: np.ndarray
     contributions: tuple
+    resonant: tuple
 
     def to_dict(self, dof_labels):
         """JSON-ready: amplitudes as magnitude and phase (deg), per harmonic."""
@@ -152,6 +182,7 @@ class SteadyState:
             'coordinates': polar(self.coordinates, dof_labels),
             'acceleration': polar(self.acceleration, dof_labels),
             'contributions': [[dataclasses.asdict(c) for c in row] for row in self.contributions],
+            'resonant': [None if c is None else dataclasses.asdict(c) for c in self.resonant],
         }
 
 
@@ -202,8 +233,9 @@ class ForcedModel:
         self.modal_centripetal = None if model is None else self.modes.T @ (
             model.centripetal @ self.modes)
         self.quasi_static_mesh_force = self.mesh_forces(self.modal_forces / self.omega ** 2)
-        self._quasi_static_max = period_extremes(self.quasi_static_mesh_force.T,
-                                                 self.harmonics)[0]
+        #: max_t f_0(t) per mesh in N (the quasi-static mesh force's peak).
+        self.quasi_static_maximum = period_extremes(self.quasi_static_mesh_force.T,
+                                                    self.harmonics)[0]
 
     @property
     def mesh_hz_per_rad_s(self):
@@ -252,7 +284,9 @@ class ForcedModel:
             omega = self.omega
             eta = self.modal_forces / (omega * omega - w[:, None] ** 2
                                        + 2j * self.zeta * omega * w[:, None])
-            terms = eta[:, None, :] * np.eye(len(omega))
+            # The part beyond the quasi-static response ranks the modes: a stiff mode's
+            # quasi-static share of the mesh force is large at any speed.
+            terms = (eta - self.modal_forces / (omega * omega))[:, None, :] * np.eye(len(omega))
             return eta, terms, self.spectrum.frequencies_hz[self.mode_index], self.mode_index
         stiffness, damping = self._reduced(self.carrier_ratio * speed)
         m = len(self.omega)
@@ -261,8 +295,8 @@ class ForcedModel:
         load = np.concatenate([np.zeros_like(self.modal_forces), self.modal_forces], axis=1)
         beta = np.linalg.solve(vectors, load.T).T                       # (K, 2m)
         weights = beta / (1j * w[:, None] - lam)
-        terms = vectors[:m] * weights[:, None, :]                       # (K, m, 2m)
-        eta = terms.sum(axis=2)
+        eta = (vectors[:m] * weights[:, None, :]).sum(axis=2)
+        terms = vectors[:m] * (weights + beta / lam)[:, None, :]        # (K, m, 2m)
         positive = np.flatnonzero(lam.imag > 0)
         # A pair's negative-frequency partner is off resonance: rank by the resonant term.
         frequencies = np.abs(lam[positive].imag) / TWO_PI
@@ -275,6 +309,8 @@ class ForcedModel:
 
         At carrier speed the damped gyroscopic system's complex modes; a
         mode's class there is that of the rest mode it is mostly made of.
+        Contributions rank the modes by their part of the mesh forces beyond
+        the quasi-static response (the dynamic part).
         """
         speed = float(speed)
         eta, terms, frequencies, rest_mode = self._modal_terms(speed)
@@ -284,26 +320,32 @@ class ForcedModel:
         static = self.excitation.static_mesh_force
         high, low = period_extremes(mesh_force.T, self.harmonics)
         with np.errstate(divide='ignore', invalid='ignore'):
-            dynamic = np.where(static > 0, (static + high) / (static + self._quasi_static_max),
+            dynamic = np.where(static > 0, (static + high) / (static + self.quasi_static_maximum),
                                np.nan)
             load = np.where(static > 0, (static + high) / static, np.nan)
         spectrum = self.spectrum
-        contributions = []
+        contributions, resonant = [], []
         for k in range(len(self.harmonics)):
             per_mode = np.linalg.norm(self.excitation.stiffness[:, None] * (
                 self.mesh_modes @ terms[k]), axis=0)
-            total = per_mode.sum() or 1.0
-            order = np.argsort(-per_mode)[:TOP_MODES]
-            contributions.append(tuple(
-                Contribution(int(rest_mode[j]) + 1, float(frequencies[j]),
-                             spectrum.classes[rest_mode[j]],
-                             int(spectrum.wave_numbers[rest_mode[j]]),
-                             float(per_mode[j] / total)) for j in order))
+            share = per_mode / (per_mode.sum() or 1.0)
+
+            def entry(j):
+                return Contribution(int(rest_mode[j]) + 1, float(frequencies[j]),
+                                    spectrum.classes[rest_mode[j]],
+                                    int(spectrum.wave_numbers[rest_mode[j]]), float(share[j]))
+            contributions.append(tuple(entry(j) for j in np.argsort(-share)[:TOP_MODES]))
+            # The mode in resonance: the nearest in frequency among those that take part.
+            taking_part = share > RESONANT_SHARE
+            detuning = np.where(taking_part, np.abs(np.log(np.maximum(
+                frequencies, 1e-300) / max(w[k] / TWO_PI, 1e-300))), np.inf)
+            resonant.append(entry(int(np.argmin(detuning))) if taking_part.any() else None)
         return SteadyState(
             speed, self.carrier_ratio * speed, self.mesh_hz_per_rad_s * speed, self.harmonics,
             w / TWO_PI, q, -(w * w)[:, None] * q, self.excitation.labels, mesh_force,
             self.quasi_static_mesh_force, static, self.support_labels,
-            eta @ self.support_modes.T, dynamic, load, static + low < 0, tuple(contributions))
+            eta @ self.support_modes.T, dynamic, load, static + low < 0, tuple(contributions),
+            tuple(resonant))
 
 
 def direct_amplitudes(forced, speed):
