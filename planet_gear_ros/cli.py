@@ -28,6 +28,12 @@ fit
 sweep
     Natural frequencies of a grid (or ``--random`` set) of designs, streamed
     to CSV (``--out``) and optionally plotted in Rerun (``--rerun``).
+response
+    The steady state driven by the meshes' transmission error at one speed
+    (``--speed RPM``): driven clusters, mesh forces, dynamic factor.
+runup
+    Resonance peaks of the mesh forces over the speed range with their
+    amplification factors; ``--out`` writes the order curves as CSV.
 
 Invalid input exits with status 2 and one line naming the parameter and the
 rule it broke.
@@ -40,7 +46,7 @@ import math
 import os
 import sys
 
-from planet_gear_ros import cli_design
+from planet_gear_ros import cli_design, cli_forced
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LEVEL_NAMES,
                                                         resonance_status)
@@ -112,6 +118,7 @@ def _parser():
     campbell.add_argument('--speed', metavar='RPM',
                           help="print the resonance status at this speed of the driven member")
     cli_design.add_commands(commands, common)
+    cli_forced.add_commands(commands, common)
     return parser
 
 
@@ -180,6 +187,8 @@ def main(argv=None):
             _campbell(parameters, arguments)
         elif arguments.command in cli_design.COMMANDS:
             cli_design.COMMANDS[arguments.command](parameters, arguments)
+        elif arguments.command in cli_forced.COMMANDS:
+            cli_forced.COMMANDS[arguments.command](parameters, arguments)
         else:
             speed = carrier_speed(parameters)
             result = (spectrum_at_speed(parameters) if speed != 0.0

@@ -25,7 +25,7 @@ def _tooth_sets(count):
 
 
 def _parameters(model, count, zs, zp, **changes):
-    te = [1.0 + 0.3 * l for l in range(HARMONICS)]
+    te = [1.0 + 0.3 * order for order in range(HARMONICS)]
     return Parameters(model=model, planet_count=count, sun_teeth=zs, planet_teeth=zp,
                       ring_teeth=zs + 2 * zp, mesh_harmonics=HARMONICS, sun_mesh_te_um=te,
                       ring_mesh_te_um=te[::-1], ring_mesh_phase=0.37, **changes)

@@ -4,8 +4,9 @@
 Static transmission error (TE) of every mesh as a displacement excitation.
 
 The TE e(t) of a mesh sits inside its spring along the line of action,
-V = ½ k (δ - e(t))² with δ = a · q (:class:`~planet_gear_ros.core.formulations.base.MeshDeflections`),
-so the equations of motion gain the force k e(t) aᵀ. Harmonic l of the mesh
+V = ½ k (δ - e(t))² with δ = a · q
+(:class:`~planet_gear_ros.core.formulations.base.MeshDeflections`), so the
+equations of motion gain the force k e(t) aᵀ. Harmonic l of the mesh
 frequency ω_m at mesh j is e_j(t) = Re(ê_lj exp(i l ω_m t)), in m, and the
 force amplitude of harmonic l is F_l = Σ_j k_j ê_lj a_jᵀ (N, or N·m on a
 rotation).
@@ -146,6 +147,7 @@ def mesh_phases(gearing, angles_rad, harmonics, ring_mesh_phase=0.0):
     angles_rad : array_like, shape (N,)
         Planet positions ψ_n, counter-clockwise.
     harmonics : array_like of int, shape (K,)
+        Mesh harmonics l.
     ring_mesh_phase : float
         γ_rs in mesh cycles.
 
@@ -192,7 +194,7 @@ def _lever_arm(direction, body):
 
 def static_mesh_forces(values, meshes, gearing=None):
     """
-    Static force of every sun-planet and ring-planet mesh in N, equal load sharing.
+    Return the static force of every sun-planet and ring-planet mesh in N, equal sharing.
 
     The torques of sun, ring and carrier are in the ratio z_s : z_r : z_s + z_r
     (each planet in equilibrium), so the sun carries T_in, T_in z_s / z_r or

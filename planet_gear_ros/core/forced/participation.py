@@ -99,6 +99,7 @@ def participation(spectrum, excitation, gyroscopic=None):
         Modes at rest (real) or at carrier speed (complex, with
         ``carrier_speed``).
     excitation : MeshExcitation
+        The TE forces (:func:`~.excitation.mesh_excitation`).
     gyroscopic : ndarray, shape (n, n), optional
         G per rad/s, needed for a spectrum at a carrier speed other than 0.
 

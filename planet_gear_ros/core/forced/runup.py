@@ -157,7 +157,7 @@ def _rms_at(forced, k):
 
 
 def _half_power(rms, y, speeds, i, peak_speed, target, step):
-    """The speed beside the peak where the response falls to ``target``, or NaN."""
+    """Return the speed beside the peak where the response falls to ``target``, or NaN."""
     j = i + step
     while 0 <= j < len(y):
         if y[j] > y[i]:

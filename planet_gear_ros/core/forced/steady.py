@@ -36,6 +36,8 @@ import dataclasses
 import numpy as np
 
 from planet_gear_ros.core.forced.excitation import check_damping, mesh_excitation
+from planet_gear_ros.core.forced.participation import participation
+from planet_gear_ros.core.gyroscopic import spectrum_at_speed
 from planet_gear_ros.core.operation.gearing import Gearing, TWO_PI
 from planet_gear_ros.core.spectrum import modal_analysis
 
@@ -80,7 +82,9 @@ def period_extremes(amplitudes, harmonics):
     Parameters
     ----------
     amplitudes : ndarray of complex, shape (..., K)
+        A_l of each row.
     harmonics : array_like of int, shape (K,)
+        The orders l (>= 1).
 
     Returns
     -------
@@ -408,3 +412,18 @@ def direct_amplitudes(forced, speed):
         reduced = complement.T @ system @ complement
         result.append(complement @ np.linalg.solve(reduced, complement.T @ force))
     return np.array(result)
+
+
+def participation_at(forced, speed):
+    """
+    Return the :class:`~.participation.Participation` at input speed ``speed`` rad/s.
+
+    At rest, or with a carrier that does not turn, on the rest modes; else
+    on the gyroscopic modes at the carrier speed the gearing gives.
+    """
+    parameters = forced.parameters
+    carrier = forced.carrier_ratio * float(speed)
+    if not carrier:
+        return participation(forced.spectrum, forced.excitation)
+    return participation(spectrum_at_speed(parameters, speed=carrier), forced.excitation,
+                         parameters.formulation.gyroscopic(parameters))

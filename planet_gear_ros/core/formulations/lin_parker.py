@@ -346,7 +346,7 @@ class LinParker(Formulation):
         return 0.5 * (stiffness + stiffness.T)
 
     def mesh_deflections(self, values):
-        """The sun-planet and ring-planet springs along their lines of action (:func:`springs`)."""
+        """Return the sun-planet and ring-planet springs along their lines of action."""
         a, parameter = _springs_of(values)
         k = spring_stiffnesses(values, parameter)
         count = values.planet_count
@@ -354,7 +354,7 @@ class LinParker(Formulation):
         return MeshDeflections(a[:, 2], a[:, 3], k[:, 2], k[:, 3])
 
     def supports(self, values):
-        """The central bearings (x, y, torsion of carrier, ring, sun) and each planet bearing."""
+        """Return the central bearings (x, y, torsion of each) and the planet bearings."""
         a, parameter = _springs_of(values)
         k = spring_stiffnesses(values, parameter)
         count = values.planet_count

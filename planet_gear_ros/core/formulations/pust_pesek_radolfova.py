@@ -258,14 +258,14 @@ class PustPesekRadolfova(Formulation):
         return (a.T * k) @ a
 
     def mesh_deflections(self, values):
-        """The tangential mesh springs k1 (ring) and k2 (sun) of :func:`spring_vectors`."""
+        """Return the tangential mesh springs k1 (ring) and k2 (sun) of :func:`spring_vectors`."""
         k, a = spring_vectors(values)
         count = values.planet_count
         k, a = k[:6 * count].reshape(count, 6), a[:6 * count].reshape(count, 6, -1)
         return MeshDeflections(a[:, 1], a[:, 0], k[:, 1], k[:, 0])
 
     def supports(self, values):
-        """Each planet's pin kc (y, x) and the sun support k3 (y, x)."""
+        """Return each planet's pin kc (y, x) and the sun support k3 (y, x)."""
         k, a = spring_vectors(values)
         count = values.planet_count
         pins = np.concatenate([6 * i + np.array([4, 5]) for i in range(count)])

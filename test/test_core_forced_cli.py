@@ -1,0 +1,93 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""``python -m planet_gear_ros response`` and ``runup``: text, JSON, CSV and refusals."""
+
+import csv
+import json
+from pathlib import Path
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from planet_gear_ros.core import Parameters
+from planet_gear_ros.core.forced.runup import find_peaks, run_up
+from planet_gear_ros.core.forced.steady import ForcedModel
+from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, '-m', 'planet_gear_ros', *args],
+                          capture_output=True, text=True, cwd=ROOT, timeout=120)
+
+
+def test_response_at_3000_rpm_names_what_the_mesh_drives_and_the_forces():
+    # The README's worked example, exactly as written there.
+    run = _cli('response', '--speed', '3000')
+    assert run.returncode == 0, run.stderr
+    text = run.stdout
+    state = ForcedModel(Parameters()).response(3000 / RPM_PER_RAD_S)
+    assert 'mesh frequency f_m = 1000 Hz' in text
+    # 20 teeth, 4 planets: every harmonic drives the three rotational clusters only.
+    assert text.count('drives 3 of 10 clusters') == 3
+    assert '1779' not in text
+    assert f'ring 1 {abs(state.mesh_force[0, 4]):.4g}' in text
+    assert f'ring 1 {state.dynamic_factor[4]:.4g}' in text
+
+
+def test_response_json_holds_forces_factors_and_participation():
+    run = _cli('response', '--speed', '3000', '--json', '--set', 'model=lin_parker')
+    assert run.returncode == 0, run.stderr
+    data = json.loads(run.stdout)
+    p = Parameters(model='lin_parker')
+    forced = ForcedModel(p)
+    state = forced.response(3000 / RPM_PER_RAD_S)
+    assert data['carrier_speed_rad_s'] == pytest.approx(state.carrier_speed)
+    assert data['mesh_force_n'][0]['sun 1']['amplitude'] == pytest.approx(
+        abs(state.mesh_force[0, 0]))
+    assert data['dynamic_factor']['ring 4'] == pytest.approx(state.dynamic_factor[7])
+    harmonic = data['participation']['harmonics'][1]
+    # l = 2, z_s = 27, N = 4: wave number 2, the planet modes only.
+    driven = {c for cluster in harmonic['clusters'] if cluster['driven']
+              for c in cluster['classes']}
+    assert driven == {'planet'}
+
+
+def test_runup_table_json_and_csv(tmp_path):
+    out = tmp_path / 'runup.csv'
+    run = _cli('runup', '--out', str(out))
+    assert run.returncode == 0, run.stderr
+    forced = ForcedModel(Parameters())
+    peaks = find_peaks(forced, run_up(forced))
+    assert f'{len(peaks)} resonance peaks' in run.stdout
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 1000
+    assert float(rows[-1]['rpm']) == pytest.approx(6000)
+    curve = np.array([float(r['h1_ring_1_n']) for r in rows])
+    [first] = [p for p in peaks if p.harmonic == 1]
+    assert float(rows[int(curve.argmax())]['rpm']) == pytest.approx(
+        first.speed * RPM_PER_RAD_S, abs=6.1)
+    data = json.loads(_cli('runup', '--json', '--speeds', '200').stdout)
+    assert len(data['speeds_rpm']) == 200 and data['peaks']
+    assert all(p['required_margin_percent_below'] == 10.0 for p in data['peaks'])
+
+
+@pytest.mark.parametrize('args, message', [
+    (('response', '--speed', 'fast'), '--speed: must be a number of rpm'),
+    (('response', '--speed', '-5'), '--speed: must be >= 0'),
+    (('response', '--speed', '9000'), '--speed: exceeds max_input_speed'),
+    (('response', '--speed', '3000', '--set', 'ring_mesh_te_um=[1, 2]'),
+     'ring_mesh_te_um: must hold one amplitude per mesh harmonic'),
+    (('response', '--speed', '3000', '--set', 'sun_mesh_te_um=[1, -2, 3]'),
+     'sun_mesh_te_um: must lie in'),
+    (('runup', '--set', 'modal_damping_ratio=0'), 'modal_damping_ratio: must lie in (0, 1)'),
+    (('runup', '--speeds', '1'), '--speeds: must be an integer'),
+    (('runup', '--out', '/nonexistent/dir/runup.csv'), '--out: cannot write'),
+])
+def test_bad_input_exits_2_naming_the_option_or_parameter(args, message):
+    run = _cli(*args)
+    assert run.returncode == 2
+    assert message in run.stderr and 'Traceback' not in run.stderr
