@@ -80,6 +80,14 @@
     margin_hysteresis_percent: 1.0
     # hardware_id of the resonance status on /diagnostics
     diagnostic_hardware_id: planetary_gearbox
+    # peak static transmission error of each sun-planet mesh along its line of action, one value per mesh harmonic 1, 2, ... (at least one, at most 50; harmonics past the list have none, values past mesh_harmonics are not used); drives the forced response (response, runup); symbol e_s,l; unit um; range [0, 10000]
+    sun_mesh_te_um: [2.0, 0.6, 0.2]
+    # peak static transmission error of each ring-planet mesh, one value per mesh harmonic 1, 2, ... as sun_mesh_te_um; symbol e_r,l; unit um; range [0, 10000]
+    ring_mesh_te_um: [2.0, 0.6, 0.2]
+    # lag of the ring-planet mesh behind the sun-planet mesh of the same planet, in mesh cycles (Parker & Lin 2004: set by the tooth geometry); symbol gamma_rs; unit cycles; range [0, 1]
+    ring_mesh_phase: 0.0
+    # static torque on the driven member: gives the static mesh forces (equal load sharing) and with them the dynamic factor; 0 = no factor; symbol T_in; unit N*m; range [0, 1e+08]
+    input_torque: 10000.0
     # read-only, set by model: the column order of the topic frequency_sensitivities (the continuous gearbox parameters of the model)
     sensitivity_parameters: [ring_mesh_stiffness, sun_mesh_stiffness, radial_mesh_stiffness, mesh_force, pressure_angle_deg, pin_stiffness, sun_support_stiffness, ring_radius, planet_radius, sun_radius, planet_mass, sun_mass, ring_inertia, planet_inertia, sun_inertia]
     # parameters fitted to the frequencies received on measured_frequencies, names of sensitivity_parameters; empty = no fitting

@@ -79,7 +79,7 @@ def test_runup_table_json_and_csv(tmp_path):
     (('response', '--speed', 'fast'), '--speed: must be a number of rpm'),
     (('response', '--speed', '-5'), '--speed: must be >= 0'),
     (('response', '--speed', '9000'), '--speed: exceeds max_input_speed'),
-    (('response', '--speed', '3000', '--set', 'ring_mesh_te_um=[1, 2]'),
+    (('response', '--speed', '3000', '--set', 'ring_mesh_te_um=[]'),
      'ring_mesh_te_um: must hold one amplitude per mesh harmonic'),
     (('response', '--speed', '3000', '--set', 'sun_mesh_te_um=[1, -2, 3]'),
      'sun_mesh_te_um: must lie in'),

@@ -155,7 +155,8 @@ def test_positions_off_the_assembly_condition_are_named():
 
 @pytest.mark.parametrize('name, value, rule', [
     ('sun_mesh_te_um', [1.0, -0.1, 0.2], 'must lie in'),
-    ('ring_mesh_te_um', [1.0, 0.5], 'one amplitude per mesh harmonic'),
+    ('ring_mesh_te_um', [], 'at least 1 and at most 50'),
+    ('sun_mesh_te_um', [1.0] * 51, 'at least 1 and at most 50'),
     ('sun_mesh_te_um', [1.0, float('nan'), 0.2], 'must be finite'),
     ('ring_mesh_phase', 1.5, 'must lie in'),
     ('input_torque', -1.0, 'must lie in'),
@@ -164,6 +165,15 @@ def test_bad_excitation_is_refused_naming_the_parameter(name, value, rule):
     with pytest.raises(ParameterError) as error:
         Parameters(**{name: value})
     assert error.value.name == name and rule in error.value.rule
+
+
+def test_te_lists_pad_with_zeros_and_mesh_harmonics_changes_alone():
+    p = Parameters(sun_mesh_te_um=[2.0], ring_mesh_te_um=[1.0, 0.5, 0.25, 0.125])
+    excitation = mesh_excitation(p)
+    np.testing.assert_allclose(np.abs(excitation.te[:, 0]), [2e-6, 0.0, 0.0])
+    np.testing.assert_allclose(np.abs(excitation.te[:, 4]), [1e-6, 0.5e-6, 0.25e-6])
+    assert mesh_excitation(p.replace(mesh_harmonics=5)).te.shape == (5, 8)
+    assert Parameters().replace(mesh_harmonics=2).sun_mesh_te_um == (2.0, 0.6, 0.2)
 
 
 @pytest.mark.parametrize('zeta', [0.0, 0.99])

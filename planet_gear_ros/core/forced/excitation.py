@@ -48,13 +48,14 @@ ASSEMBLY_TOLERANCE = 1e-6
 FORCED_SCHEMA = (
     ParameterSpec('sun_mesh_te_um', 'float_array', [2.0, 0.6, 0.2], 'um', 'e_s,l', 0.0,
                   1.0e4, 'operation',
-                  'peak static transmission error of each sun-planet mesh per mesh harmonic '
-                  '1..mesh_harmonics (one value each), along its line of action; drives the '
-                  'forced response (response, runup)'),
+                  'peak static transmission error of each sun-planet mesh along its line of '
+                  'action, one value per mesh harmonic 1, 2, ... (at least one, at most 50; '
+                  'harmonics past the list have none, values past mesh_harmonics are not '
+                  'used); drives the forced response (response, runup)'),
     ParameterSpec('ring_mesh_te_um', 'float_array', [2.0, 0.6, 0.2], 'um', 'e_r,l', 0.0,
                   1.0e4, 'operation',
-                  'peak static transmission error of each ring-planet mesh per mesh harmonic '
-                  '1..mesh_harmonics (one value each)'),
+                  'peak static transmission error of each ring-planet mesh, one value per mesh '
+                  'harmonic 1, 2, ... as sun_mesh_te_um'),
     ParameterSpec('ring_mesh_phase', 'float', 0.0, 'cycles', 'gamma_rs', 0.0, 1.0,
                   'operation',
                   'lag of the ring-planet mesh behind the sun-planet mesh of the same planet, '
@@ -64,20 +65,33 @@ FORCED_SCHEMA = (
                   'load sharing) and with them the dynamic factor; 0 = no factor'),
 )
 TE_PARAMETERS = ('sun_mesh_te_um', 'ring_mesh_te_um')
+#: The most harmonics a TE list may hold (the bound of ``mesh_harmonics``).
+MAX_TE_HARMONICS = 50
 
 
 def validate(values):
     """
-    Refuse TE lists that do not hold one amplitude per mesh harmonic.
+    Refuse TE lists that are empty or longer than the harmonics that can be analysed.
 
-    Amplitudes below 0, NaN and inf are refused by the schema's bounds.
+    Shorter or longer lists than ``mesh_harmonics`` are taken (zeros past
+    the list, the rest unused), so that ``mesh_harmonics`` can change alone,
+    as ROS applies parameters one at a time. Amplitudes below 0, NaN and inf
+    are refused by the schema's bounds.
     """
     for name in TE_PARAMETERS:
         amplitudes = getattr(values, name)
-        if len(amplitudes) != values.mesh_harmonics:
-            raise ParameterError(name, f'must hold one amplitude per mesh harmonic, '
-                                 f'mesh_harmonics = {values.mesh_harmonics}, not '
+        if not 1 <= len(amplitudes) <= MAX_TE_HARMONICS:
+            raise ParameterError(name, 'must hold one amplitude per mesh harmonic 1, 2, ...: '
+                                 f'at least 1 and at most {MAX_TE_HARMONICS} values, not '
                                  f'{len(amplitudes)}', list(amplitudes))
+
+
+def te_amplitudes(values, name):
+    """Return the amplitudes of ``name`` in m for harmonics 1..mesh_harmonics, zero-padded."""
+    amplitudes = np.zeros(values.mesh_harmonics)
+    given = np.asarray(getattr(values, name), dtype=float)[:values.mesh_harmonics]
+    amplitudes[:len(given)] = MICROMETRE * given
+    return amplitudes
 
 
 def check_damping(values):
@@ -233,9 +247,8 @@ def mesh_excitation(values):
     sun_phase, ring_phase = mesh_phases(gearing, form.angles_rad(values), harmonics,
                                         values.ring_mesh_phase)
     count = len(meshes.sun)
-    sun_te = (MICROMETRE * np.asarray(values.sun_mesh_te_um))[:, None] * np.exp(1j * sun_phase)
-    ring_te = (MICROMETRE * np.asarray(values.ring_mesh_te_um))[:, None] * np.exp(
-        1j * ring_phase)
+    sun_te = te_amplitudes(values, 'sun_mesh_te_um')[:, None] * np.exp(1j * sun_phase)
+    ring_te = te_amplitudes(values, 'ring_mesh_te_um')[:, None] * np.exp(1j * ring_phase)
     directions = np.concatenate([meshes.sun, meshes.ring]).astype(float)
     stiffness = np.concatenate([meshes.sun_stiffness, meshes.ring_stiffness]).astype(float)
     te = np.concatenate([sun_te, ring_te], axis=1)
