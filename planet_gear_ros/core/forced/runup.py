@@ -15,7 +15,6 @@ AF = N_c / (N_2 - N_1) (API 684: N_1, N_2 the speeds where the response is
 that a mode of a class needs with that factor.
 """
 
-import bisect
 import dataclasses
 import math
 
@@ -59,6 +58,8 @@ class RunUp:
         Modal amplitudes of the vibrating rest modes (``ForcedModel.modes``).
     mesh_force : ndarray of complex, shape (S, K, 2N)
         Dynamic mesh forces in N.
+    mesh_force_amplitude : ndarray, shape (S, K, 2N)
+        Their magnitudes |F| (for the lookup).
     dynamic_factor, load_factor : ndarray, shape (S, 2N)
         K_v and (W + max f) / W of :mod:`.steady`, NaN where W = 0.
     contact_loss : ndarray of bool, shape (S, 2N)
@@ -71,6 +72,7 @@ class RunUp:
     excitation_hz: np.ndarray
     modal: np.ndarray
     mesh_force: np.ndarray
+    mesh_force_amplitude: np.ndarray
     dynamic_factor: np.ndarray
     load_factor: np.ndarray
     contact_loss: np.ndarray
@@ -87,12 +89,13 @@ class RunUp:
         Speeds outside the grid take its end values.
         """
         speeds = self.speeds
-        i = min(max(bisect.bisect_right(speeds.tolist(), speed) - 1, 0), len(speeds) - 2)
-        t = min(max((speed - speeds[i]) / (speeds[i + 1] - speeds[i]), 0.0), 1.0)
+        i = min(max(int(np.searchsorted(speeds, speed, side='right')) - 1, 0), len(speeds) - 2)
+        low, high = float(speeds[i]), float(speeds[i + 1])
+        t = min(max((speed - low) / (high - low), 0.0), 1.0)
 
         def mix(array):
             return (1.0 - t) * array[i] + t * array[i + 1]
-        return LiveForce(float(speed), mix(np.abs(self.mesh_force)), mix(self.dynamic_factor),
+        return LiveForce(float(speed), mix(self.mesh_force_amplitude), mix(self.dynamic_factor),
                          mix(self.load_factor))
 
 
@@ -120,8 +123,8 @@ def run_up(forced, speeds=None):
             static + forced.quasi_static_maximum), np.nan)
         load = np.where(static > 0, (static + high) / static, np.nan)
     return RunUp(speeds, forced.harmonics, forced.excitation.labels,
-                 forced.excitation_rad_s(speeds) / (2 * math.pi), modal, mesh_force, dynamic,
-                 load, static + low < 0)
+                 forced.excitation_rad_s(speeds) / (2 * math.pi), modal, mesh_force,
+                 np.abs(mesh_force), dynamic, load, static + low < 0)
 
 
 @dataclasses.dataclass(frozen=True)

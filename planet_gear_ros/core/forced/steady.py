@@ -42,24 +42,21 @@ from planet_gear_ros.core.operation.gearing import Gearing, TWO_PI
 from planet_gear_ros.core.spectrum import modal_analysis
 
 #: Samples of one mesh period per harmonic for the extremes of f(t), before Newton.
-SAMPLES_PER_HARMONIC = 16
+SAMPLES_PER_HARMONIC = 64
 NEWTON_STEPS = 2
-#: Segments (of the best samples) refined per extreme.
-CANDIDATES = 3
 #: Modes reported as the largest contributors, per harmonic.
 TOP_MODES = 3
 #: Share of the dynamic mesh forces above which a mode takes part (rounding: ~1e-16).
 RESONANT_SHARE = 1e-9
 
 
-def _newton_peak(flat, harmonics, theta):
-    """Refine maxima of Σ Re(A e^{i l θ}) from ``theta`` (C, R) by Newton steps; the largest."""
-    # Rows last, one loop over the few harmonics: numpy reduces a short last axis slowly.
-    columns = [flat[:, k] for k in range(len(harmonics))]
+def _newton_peak(columns, harmonics, theta):
+    """Refine maxima of Σ Re(A e^{i l θ}) from ``theta`` (R,) by Newton steps; the values."""
     best = None
     for step in range(NEWTON_STEPS + 1):
         unit = np.exp(1j * theta)
         power, value, slope, curvature = np.ones_like(unit), 0.0, 0.0, 0.0
+        # One loop over the few harmonics: numpy reduces a short axis slowly.
         for order in range(1, harmonics.max() + 1):
             power = power * unit
             for k in np.flatnonzero(harmonics == order):
@@ -69,10 +66,9 @@ def _newton_peak(flat, harmonics, theta):
                 curvature = curvature - order * order * term.real
         best = value if best is None else np.maximum(best, value)
         if step == NEWTON_STEPS:
-            break
+            return best
         concave = curvature < 0
         theta = theta - np.where(concave, slope / np.where(concave, curvature, -1.0), 0.0)
-    return best.max(axis=0)
 
 
 def period_extremes(amplitudes, harmonics):
@@ -89,37 +85,23 @@ def period_extremes(amplitudes, harmonics):
     Returns
     -------
     (maximum, minimum) : ndarray, shape (...)
-        SAMPLES_PER_HARMONIC K samples per period; the best sample of each
-        quarter of the shortest harmonic's period (at most one extreme of a
-        kind each), of the CANDIDATES best quarters refined by NEWTON_STEPS
-        Newton steps on the trigonometric polynomial, and the best of those.
+        The best of SAMPLES_PER_HARMONIC K samples per period, refined by
+        NEWTON_STEPS Newton steps on the trigonometric polynomial: exact to
+        rounding unless two extremes nearly tie, and then within the
+        sampling's 1 - cos(π / 64) ≈ 1.2e-3 of the amplitude.
 
     """
     harmonics = np.asarray(harmonics)
-    segments = 4 * harmonics.max()
-    per_segment = SAMPLES_PER_HARMONIC // 4
-    theta = np.linspace(0.0, TWO_PI, segments * per_segment, endpoint=False)
+    theta = np.linspace(0.0, TWO_PI, SAMPLES_PER_HARMONIC * harmonics.max(), endpoint=False)
     phase = harmonics[:, None] * theta
     shape = amplitudes.shape[:-1]
     flat = amplitudes.reshape(-1, len(harmonics))
     parts = np.concatenate([flat.real, flat.imag], axis=1)
-    values = (np.concatenate([np.cos(phase), -np.sin(phase)]).T @ parts.T).reshape(
-        segments, per_segment, len(flat))
-    start = per_segment * np.arange(segments)[:, None]
-    best_shape = (segments, len(flat))
-
-    def candidates(sampled):
-        # The best sample of each segment (a short axis: compared by hand, not
-        # argmax), then the CANDIDATES best segments: the extreme lies in one.
-        best, index = sampled[:, 0], np.zeros(best_shape, dtype=int)
-        for j in range(1, per_segment):
-            better = sampled[:, j] > best
-            best = np.where(better, sampled[:, j], best)
-            index = np.where(better, j, index)
-        top = np.argpartition(-best, CANDIDATES - 1, axis=0)[:CANDIDATES]
-        return theta[np.take_along_axis(start + index, top, axis=0)]
-    high = _newton_peak(flat, harmonics, candidates(values))
-    low = -_newton_peak(-flat, harmonics, candidates(-values))
+    values = parts @ np.concatenate([np.cos(phase), -np.sin(phase)])
+    columns = [flat[:, k] for k in range(len(harmonics))]
+    negated = [-c for c in columns]
+    high = _newton_peak(columns, harmonics, theta[values.argmax(axis=1)])
+    low = -_newton_peak(negated, harmonics, theta[values.argmin(axis=1)])
     return high.reshape(shape), low.reshape(shape)
 
 
