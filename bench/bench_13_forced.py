@@ -18,8 +18,10 @@ interleaved rounds:
   modal amplitudes ≤ 100 µs (paper's model), ≤ 300 µs (Lin & Parker at speed).
 * **Run-up**: 1 000 speeds × 3 harmonics (``run_up``: amplitudes, mesh forces,
   dynamic factors), target ≤ 10 ms (paper's model), ≤ 1 s (Lin & Parker at
-  speed); the peak search with its half-power refinement (``find_peaks``)
-  and a live lookup (``RunUp.at``) beside it.
+  speed), and of it the order curves alone (modal amplitudes and mesh
+  forces, without the dynamic factors' extremes over a mesh period); the
+  peak search with its half-power refinement (``find_peaks``) and a live
+  lookup (``RunUp.at``) beside it.
 """
 
 import math
@@ -52,8 +54,12 @@ def main(results_dir, quick=False):
         forced = ForcedModel(Parameters(model=model))
         run, one = _candidates(forced)
         samples = timing.interleaved(one, rounds=rounds, per_round=20)
-        samples.update(timing.interleaved({'run-up 1000 x 3': lambda: run_up(forced)},
-                                          rounds=rounds, per_round=2 if quick else 5))
+        speeds = run.speeds
+        samples.update(timing.interleaved({
+            'run-up 1000 x 3': lambda: run_up(forced),
+            'of it: order curves only': lambda: forced.mesh_forces(
+                forced.modal_amplitudes(speeds)),
+        }, rounds=rounds, per_round=2 if quick else 5))
         samples.update(timing.interleaved({'peaks (find_peaks)': lambda: find_peaks(forced, run)},
                                           rounds=2 if quick else 3, per_round=1))
         samples.update(timing.interleaved({'lookup (RunUp.at)': lambda: run.at(SPEED)},

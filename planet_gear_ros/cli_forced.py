@@ -20,7 +20,6 @@ import sys
 
 import numpy as np
 
-from planet_gear_ros.core.forced.excitation import assembly_warnings
 from planet_gear_ros.core.forced.runup import (find_peaks, required_margin_percent, run_up,
                                                speed_grid)
 from planet_gear_ros.core.forced.steady import ForcedModel, participation_at
@@ -49,7 +48,7 @@ def add_commands(commands, common):
 
 def _forced(parameters):
     forced = ForcedModel(parameters)
-    for warning in assembly_warnings(forced.gearing, parameters.angles_rad):
+    for warning in forced.warnings:
         print(f'warning: {warning}', file=sys.stderr)
     return forced
 

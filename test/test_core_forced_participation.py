@@ -9,6 +9,7 @@ from planet_gear_ros.core import modal_analysis, Parameters
 from planet_gear_ros.core.forced.excitation import (assembly_warnings, check_damping,
                                                     mesh_excitation)
 from planet_gear_ros.core.forced.participation import participation
+from planet_gear_ros.core.forced.steady import ForcedModel
 from planet_gear_ros.core.gyroscopic import spectrum_at_speed
 from planet_gear_ros.core.operation.gearing import Gearing, Phasing
 from planet_gear_ros.core.response import EXCITED_FRACTION
@@ -187,3 +188,21 @@ def test_damping_outside_zero_one_is_refused_for_a_forced_response(zeta):
     with pytest.raises(ParameterError) as error:
         Parameters(modal_damping_ratio=1.0)
     assert error.value.name == 'modal_damping_ratio'
+
+
+def test_unequal_spacing_uses_the_actual_angles_and_drives_what_phasing_suppressed():
+    # Steps of 3 deg fit the assembly condition of 20 + 100 teeth.
+    p = Parameters(planet_angles_deg=[90.0, 177.0, 270.0, 3.0])
+    forced = ForcedModel(p)
+    assert forced.warnings == []
+    spectrum = modal_analysis(p)
+    result = participation(spectrum, mesh_excitation(p))
+    translational = [c for c, cluster in enumerate(spectrum.clusters)
+                     if set(cluster.classes) == {'translational'}]
+    assert translational
+    assert result.cluster_share[:, translational].max() > 1e-3
+    equal = participation(modal_analysis(Parameters()), mesh_excitation(Parameters()))
+    assert equal.cluster_share[:, [c for c, cluster in enumerate(equal.clusters)
+                                   if set(cluster.classes) == {'translational'}]].max() < 1e-9
+    off = ForcedModel(p.replace(planet_angles_deg=[90.0, 178.0, 270.0, 3.0]))
+    assert len(off.warnings) == 1 and 'planet 2' in off.warnings[0]

@@ -14,4 +14,17 @@ The gearbox driven by its meshes: forced response to the transmission error.
 * :mod:`.runup`: the same over a speed grid (order curves), peaks,
   half-power amplification factors, a lookup at a live speed, and the
   separation margin each class needs (API 617 / 613, API 684).
+
+For a node, per accepted revision (no solve per speed sample)::
+
+    forced = ForcedModel(parameters, revision.spectrum)   # raises for ζ outside (0, 1)
+    run = run_up(forced)                                  # 1000 speeds x K harmonics
+    peaks = find_peaks(forced, run)                       # AF, resonant mode per peak
+    shares = participation_at(forced, 0.0)                # driven clusters at rest
+    live = run.at(speed)                                  # |F| (K, 2N), K_v per mesh
+
+``required_margin_percent(peak.mode_class, peak.amplification_factor,
+above)`` gives the margin a peak needs. A formulation without mesh
+deflection vectors raises NotImplementedError naming
+``Formulation.mesh_deflections``.
 """

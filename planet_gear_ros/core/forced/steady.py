@@ -35,15 +35,16 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.forced.excitation import check_damping, mesh_excitation
+from planet_gear_ros.core.forced.excitation import (assembly_warnings, check_damping,
+                                                    mesh_excitation)
 from planet_gear_ros.core.forced.participation import participation
 from planet_gear_ros.core.gyroscopic import spectrum_at_speed
 from planet_gear_ros.core.operation.gearing import Gearing, TWO_PI
 from planet_gear_ros.core.spectrum import modal_analysis
 
 #: Samples of one mesh period per harmonic for the extremes of f(t), before Newton.
-SAMPLES_PER_HARMONIC = 64
-NEWTON_STEPS = 2
+SAMPLES_PER_HARMONIC = 32
+NEWTON_STEPS = 3
 #: Modes reported as the largest contributors, per harmonic.
 TOP_MODES = 3
 #: Share of the dynamic mesh forces above which a mode takes part (rounding: ~1e-16).
@@ -88,7 +89,7 @@ def period_extremes(amplitudes, harmonics):
         The best of SAMPLES_PER_HARMONIC K samples per period, refined by
         NEWTON_STEPS Newton steps on the trigonometric polynomial: exact to
         rounding unless two extremes nearly tie, and then within the
-        sampling's 1 - cos(π / 64) ≈ 1.2e-3 of the amplitude.
+        sampling's 1 - cos(π / 32) ≈ 4.8e-3 of the amplitude.
 
     """
     harmonics = np.asarray(harmonics)
@@ -231,6 +232,9 @@ class ForcedModel:
         form = parameters.formulation
         self.excitation = excitation = mesh_excitation(parameters)
         self.gearing = Gearing.from_values(parameters)
+        #: Planet positions that do not fit the assembly condition (their phases describe
+        #: no real gearbox), as sentences.
+        self.warnings = assembly_warnings(self.gearing, form.angles_rad(parameters))
         self.spectrum = spectrum = spectrum if spectrum is not None else modal_analysis(
             parameters)
         self.mode_index = np.flatnonzero(spectrum.eigenvalues > 0)
