@@ -45,6 +45,8 @@ from planet_gear_ros.core.spectrum import modal_analysis
 #: Samples of one mesh period per harmonic for the extremes of f(t), before Newton.
 SAMPLES_PER_HARMONIC = 32
 NEWTON_STEPS = 3
+#: Speeds per batch of the run-up's solves at carrier speed.
+SOLVE_CHUNK = 256
 #: Modes reported as the largest contributors, per harmonic.
 TOP_MODES = 3
 #: Share of the dynamic mesh forces above which a mode takes part (rounding: ~1e-16).
@@ -291,11 +293,16 @@ class ForcedModel:
             return self.modal_forces / (omega * omega - w * w + 2j * self.zeta * omega * w)
         eye = np.eye(len(self.omega))
         result = np.empty((len(speeds), len(self.harmonics), len(self.omega)), complex)
-        for row, speed in enumerate(speeds):
-            stiffness, damping = self._reduced(self.carrier_ratio * speed)
-            wr = w[row]
-            system = stiffness - (wr * wr)[..., None] * eye + 1j * wr[..., None] * damping
-            result[row] = np.linalg.solve(system, self.modal_forces[..., None])[..., 0]
+        load = self.modal_forces[..., None]
+        # Batched solves, SOLVE_CHUNK speeds at a time (bounded memory).
+        for first in range(0, len(speeds), SOLVE_CHUNK):
+            rows = slice(first, first + SOLVE_CHUNK)
+            carrier = self.carrier_ratio * speeds[rows, None, None, None]
+            stiffness = np.diag(self.omega ** 2) - carrier ** 2 * self.modal_centripetal
+            damping = np.diag(2.0 * self.zeta * self.omega) + carrier * self.modal_gyroscopic
+            wr = w[rows][..., None]
+            system = stiffness - wr * wr * eye + 1j * wr * damping
+            result[rows] = np.linalg.solve(system, load)[..., 0]
         return result
 
     def _modal_terms(self, speed):
