@@ -44,7 +44,7 @@ import numpy as np
 from planet_gear_ros.core.formulations import lin_parker_blocks as blocks
 from planet_gear_ros.core.formulations import lin_parker_speed_blocks
 from planet_gear_ros.core.formulations import planets
-from planet_gear_ros.core.formulations.base import Body, Formulation
+from planet_gear_ros.core.formulations.base import Body, Formulation, MeshDeflections, Supports
 from planet_gear_ros.core.schema import ParameterError, ParameterSpec
 
 CARRIER, RING, SUN, FIRST_PLANET = 0, 3, 6, 9
@@ -256,7 +256,9 @@ class LinParker(Formulation):
     # The papers give no tooth counts: these fit the pitch radii at one
     # module (2.85 mm, within 0.7 %), with z_r = z_s + 2 z_p and (z_s + z_r)/4
     # whole, so the example system runs without gearing warnings.
-    common_defaults = {'sun_teeth': 27, 'planet_teeth': 35, 'ring_teeth': 97}
+    # 500 N*m on the sun: 3.2 kN per mesh, 6.5 um of static mesh deflection.
+    common_defaults = {'sun_teeth': 27, 'planet_teeth': 35, 'ring_teeth': 97,
+                       'input_torque': 500.0}
     config_notes = (
         'Defaults: the example system of Lin & Parker (1999), Table 1, with',
         'N = 4 (their Table 2 lists N = 3, 4, 5). The radii turn u = r theta into',
@@ -342,6 +344,27 @@ class LinParker(Formulation):
         stiffness = (a.T * k) @ a
         # Exactly symmetric (the product's rounding need not be).
         return 0.5 * (stiffness + stiffness.T)
+
+    def mesh_deflections(self, values):
+        """Return the sun-planet and ring-planet springs along their lines of action."""
+        a, parameter = _springs_of(values)
+        k = spring_stiffnesses(values, parameter)
+        count = values.planet_count
+        a, k = a[9:].reshape(count, 4, -1), k[9:].reshape(count, 4)
+        return MeshDeflections(a[:, 2], a[:, 3], k[:, 2], k[:, 3])
+
+    def supports(self, values):
+        """Return the central bearings (x, y, torsion of each) and the planet bearings."""
+        a, parameter = _springs_of(values)
+        k = spring_stiffnesses(values, parameter)
+        count = values.planet_count
+        rows = np.concatenate([np.arange(9)] + [9 + 4 * i + np.array([0, 1])
+                                                for i in range(count)])
+        labels = [f'{body} bearing {axis}' for body in ('carrier', 'ring', 'sun')
+                  for axis in ('x', 'y', 'torsion')]
+        labels += [f'planet {i + 1} bearing {axis}' for i in range(count)
+                   for axis in ('radial', 'tangential')]
+        return Supports(tuple(labels), a[rows], k[rows])
 
     def gyroscopic(self, values):
         """G in kg (skew): 2 m J on each body's (x, y) or (ζ, η); enters as Ω G q'."""
