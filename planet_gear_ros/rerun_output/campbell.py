@@ -3,57 +3,81 @@
 """
 The Campbell diagram in Rerun: natural frequencies and mesh harmonics over input speed.
 
-Rerun 0.41 plots scalars over a timeline only, so the abscissa is the
-sequence timeline ``input_speed_rpm``: the driven member's speed rounded
-to whole rpm (at most 0.5 rpm off; the exact speeds are in the table).
-Every row also carries the ``revision`` timeline, as in :mod:`.layout`.
+Drawn as 2-D geometry (:mod:`.campbell_chart`) in data coordinates (x =
+input speed in rpm, y = -frequency in Hz), scaled into a fixed scene by a
+transform, so that it shows on every timeline, with axes in rpm and Hz.
+Every row is one row per revision at ``sim_time`` 0, on the ``revision``
+timeline and at the ``wall_time`` it was logged (:func:`.columns.one_row`).
 
 Entity layout
 -------------
-``campbell/modes``
-    ``Scalars``, one series per vibrating mode (rigid modes, 0 Hz at every
-    speed, are left out): its natural frequency in Hz at each grid speed of
-    the revision's Campbell data. Named and coloured by a static
-    ``SeriesLines``: ``mode 04: 1225.3 Hz (rotational)`` (``mode 04
-    (rotational at rest)`` for speed-dependent spectra), blue rotational,
-    green translational, orange planet, grey mixed.
-``campbell/harmonics``
-    ``Scalars``, one series per mesh harmonic k: k f_m = k c Ω in Hz at
-    the plotted speed, named ``1 x f_m``, ... (thin dark grey lines).
-``campbell/critical/excited``, ``campbell/critical/suppressed``
-    ``Scalars``, one row per critical speed at its rpm: the frequency in Hz
-    where harmonic and natural frequency meet. A static ``SeriesPoints``
-    draws the excited ones as large red circles and the ones that planet
-    phasing suppresses as small grey crosses.
+``campbell/chart``
+    ``Transform3D``: the scale from (rpm, -Hz) to the scene.
+``campbell/chart/modes``
+    ``LineStrips2D``: a line per distinct natural-frequency curve of the
+    vibrating modes (rigid modes, 0 Hz at every speed, are left out), in the
+    colour of its class (blue rotational, green translational, orange
+    planet, grey mixed). Coinciding modes (a multiple frequency) are
+    drawn as nested strokes, one per class, widest first, so every class
+    on the line shows; each strip's label (on hover) names the modes,
+    frequency and classes, e.g. ``modes 05-08: 1779.4 Hz (rotational, 3 planet)``.
+``campbell/chart/mode_labels``
+    ``Points2D`` labels at the right end of each line: its mode numbers.
+``campbell/chart/harmonics``, ``campbell/chart/harmonic_labels``
+    The mesh harmonics k f_m = k c Ω (dark grey lines, cut at the top of the
+    plot), labelled ``1 x f_m``, ... at their ends.
+``campbell/chart/critical/excited``
+    ``Points2D``: red circles at the excited critical speeds; the label
+    (on hover) gives rpm, harmonic, mode and frequency.
+``campbell/chart/critical/suppressed``
+    ``LineStrips2D``: dark grey crosses where planet phasing suppresses
+    the excitation; labelled the same way.
+``campbell/chart/axes``, ``campbell/chart/grid``, ``campbell/chart/ticks``
+    The axes, grid lines, tick labels and the titles ``input speed / rpm``
+    and ``f / Hz``; the modes above the plotted band are listed above it.
 ``campbell/table``
     Markdown ``TextDocument``: every critical speed (rad/s, rpm, harmonic,
-    mode, class, wave number, frequency, phasing) and the gearing.
+    mode, class, wave number, frequency, phasing), the gearing, the lines.
 """
 
 import numpy as np
 
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
+from planet_gear_ros.rerun_output.campbell_chart import BOUNDS, campbell_chart
+from planet_gear_ros.rerun_output.chart import AXIS_COLOR, GRID_COLOR
+from planet_gear_ros.rerun_output.columns import one_row
 from planet_gear_ros.rerun_output.files import recording_file
 
-SPEED_TIMELINE = 'input_speed_rpm'
-VIEW_NAME = 'Campbell diagram: frequency / Hz over input speed / rpm'
+CHART = 'campbell/chart'
+TABLE = 'campbell/table'
+VIEW_NAME = 'Campbell diagram: frequency f / Hz over input speed / rpm'
 CLASS_COLORS = {'rotational': (40, 90, 200, 255), 'translational': (40, 150, 70, 255),
                 'planet': (230, 130, 30, 255), 'mixed': (130, 130, 130, 255)}
 HARMONIC_COLOR = (60, 60, 60, 255)
 EXCITED_COLOR = (220, 30, 30, 255)
-SUPPRESSED_COLOR = (150, 150, 150, 255)
+SUPPRESSED_COLOR = (70, 70, 70, 255)
+#: Line widths in ui points (independent of the zoom): nested strokes of a multiple line.
+STROKE_UI = (1.5, 3.5, 5.5, 7.5)
+#: Least vertical distance of two line labels, scene units.
+LABEL_SPACING = 0.3
+CROSS_HALF = 0.09          # scene units
+
+
+def view(rrb):
+    """Return the 2-D view of the diagram, showing the whole of it."""
+    # The origin above the chart: its transform is the scale into the scene.
+    return rrb.Spatial2DView(origin='campbell', name=VIEW_NAME,
+                             visual_bounds=rrb.VisualBounds2D(x_range=BOUNDS[0],
+                                                              y_range=BOUNDS[1]))
 
 
 def blueprint():
     """Return the blueprint: the diagram, the table of critical speeds beside it."""
     import rerun.blueprint as rrb
     return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.TimeSeriesView(origin='campbell', name=VIEW_NAME,
-                               plot_legend=rrb.PlotLegend(corner='LeftTop')),
-            rrb.TextDocumentView(origin='campbell/table', name='Critical speeds'),
-            column_shares=[3, 1]),
-        rrb.TimePanel(timeline=SPEED_TIMELINE, state='collapsed'),
+        rrb.Horizontal(view(rrb), rrb.TextDocumentView(origin=TABLE, name='Critical speeds'),
+                       column_shares=[3, 1]),
+        rrb.TimePanel(timeline='sim_time', state='collapsed'),
         collapse_panels=True)
 
 
@@ -62,48 +86,53 @@ def plotted_rpm(speeds_rad_s):
     return np.round(np.asarray(speeds_rad_s, dtype=float) * RPM_PER_RAD_S).astype(np.int64)
 
 
-def vibrating(campbell):
-    """Return the indices of the modes that are not 0 Hz at every speed."""
-    return np.flatnonzero(np.any(campbell.frequencies_hz > 0, axis=0))
+def _span(modes):
+    first, last = modes[0] + 1, modes[-1] + 1
+    return f'{first}' if first == last else f'{first}-{last}'
 
 
-def mode_series_names(campbell):
-    """Series names of ``campbell/modes``, in the order of :func:`vibrating`."""
-    names = []
-    for j in vibrating(campbell):
-        kind = campbell.classes[0, j]
-        if campbell.speed_dependent:
-            names.append(f'mode {j + 1:02d} ({kind} at rest)')
-        else:
-            names.append(f'mode {j + 1:02d}: {campbell.frequencies_hz[0, j]:.1f} Hz ({kind})')
-    return names
+def _label_positions(chart, sx, sy):
+    """Right of each line's end, pushed apart where lines end close together."""
+    ends = np.array([-line.points[-1, 1] * sy for line in chart.lines])
+    order = np.argsort(ends)
+    placed = ends.copy()
+    for a, b in zip(order[:-1], order[1:]):
+        placed[b] = max(placed[b], placed[a] + LABEL_SPACING)
+    return [(chart.top_rpm + 0.3 / sx, -(y - 0.12) / sy) for y in placed]
 
 
-def critical_markdown(revision, operation):
-    """Markdown table of the critical speeds of ``operation``."""
+def _critical_label(r):
+    return (f'{r.speed * RPM_PER_RAD_S:.0f} rpm: {r.harmonic} x f_m meets mode '
+            f'{r.mode_number:02d} ({r.mode_class}) at {r.frequency_hz:.1f} Hz, '
+            f'{"suppressed by phasing" if r.suppressed else "EXCITED"}')
+
+
+def critical_markdown(revision, operation, chart):
+    """Markdown table of the critical speeds of ``operation`` and the lines of ``chart``."""
     g = operation.gearing
     lines = [f'### Critical speeds (revision {revision})', '',
              f'{g.driven} driven, {g.held} held; f_m = {g.mesh_hz_per_rad_s:.6g} Hz per rad/s; '
              f'teeth sun {g.sun_teeth}, planet {g.planet_teeth}, ring {g.ring_teeth}', '',
              'Diagram: natural frequencies in the colour of their class (blue rotational, '
-             'green translational, orange planet, grey mixed), harmonics k x f_m dark grey, '
-             'critical speeds red circles (excited) and grey crosses (suppressed by phasing), '
-             'the operating point a black diamond; a name shows on hover.', '',
+             'green translational, orange planet, grey mixed; a multiple frequency as nested '
+             'strokes, one per class), harmonics k x f_m dark grey, critical speeds red '
+             'circles (excited) and dark grey crosses (suppressed by phasing), the operating '
+             'point a black diamond; hover for names and values.', '',
              '| rad/s | rpm | harmonic | mode | class | k | f / Hz | phasing |',
              '|---:|---:|---:|---:|:---|---:|---:|:---|']
     for r in operation.critical_speeds:
         lines.append(f'| {r.speed:.2f} | {r.speed * RPM_PER_RAD_S:.0f} | {r.harmonic} | '
                      f'{r.mode_number} | {r.mode_class} | {r.wave_number} | '
                      f'{r.frequency_hz:.2f} | {"suppressed" if r.suppressed else "EXCITED"} |')
+    lines += ['', f'Lines (frequency axis to {chart.top_hz:g} Hz, above what '
+                  f'{max(operation.campbell.harmonics)} x f_m reaches at '
+                  f'{chart.top_rpm:.0f} rpm):', '']
+    lines += [f'* {line.name}' for line in chart.lines]
+    lines += [f'* above the plot: {name}' for name in chart.above]
     return '\n'.join(lines) + '\n'
 
 
-def _indexes(rr, rpm, revision):
-    return [rr.TimeColumn(SPEED_TIMELINE, sequence=rpm),
-            rr.TimeColumn('revision', sequence=np.full(len(rpm), revision, np.int64))]
-
-
-def log_campbell(rr, stream, revision, operation, table_times=()):
+def log_campbell(rr, stream, revision, operation):
     """
     Log the Campbell diagram of ``operation`` as ``revision`` to ``stream``.
 
@@ -117,48 +146,67 @@ def log_campbell(rr, stream, revision, operation, table_times=()):
         Revision number (the ``revision`` timeline).
     operation : Operation
         :attr:`Revision.operation <planet_gear_ros.core.revision.Revision>`.
-    table_times : sequence of rerun.TimeColumn
-        Further times of the table's row (one value each), so that it also
-        shows on those timelines (the node's: ``sim_time`` 0 and the
-        ``wall_time`` it was logged at).
 
     """
-    campbell = operation.campbell
-    live = vibrating(campbell)
-    rpm = plotted_rpm(campbell.speeds_rad_s)
-    colors = [CLASS_COLORS.get(campbell.classes[0, j], CLASS_COLORS['mixed']) for j in live]
-    stream.log('campbell/modes', rr.SeriesLines(names=mode_series_names(campbell),
-                                                colors=colors, widths=2.0), static=True)
-    stream.send_columns('campbell/modes', indexes=_indexes(rr, rpm, revision),
-                        columns=rr.Scalars.columns(scalars=campbell.frequencies_hz[:, live]))
-    harmonics = np.asarray(campbell.harmonics, dtype=float)
-    # On the plotted (rounded) speed, so that each harmonic stays a straight line.
-    lines = harmonics[None, :] * campbell.mesh_hz_per_rad_s * (rpm[:, None] / RPM_PER_RAD_S)
-    stream.log('campbell/harmonics',
-               rr.SeriesLines(names=[f'{k} x f_m' for k in campbell.harmonics],
-                              colors=[HARMONIC_COLOR] * len(harmonics), widths=1.0),
-               static=True)
-    stream.send_columns('campbell/harmonics', indexes=_indexes(rr, rpm, revision),
-                        columns=rr.Scalars.columns(scalars=lines))
-    styles = {'excited': (EXCITED_COLOR, 'circle', 8.0, 'critical speed, excited'),
-              'suppressed': (SUPPRESSED_COLOR, 'cross', 5.0,
-                             'critical speed, suppressed by phasing')}
-    for kind, (color, marker, size, name) in styles.items():
-        records = [r for r in operation.critical_speeds if r.suppressed == (kind == 'suppressed')]
-        entity = f'campbell/critical/{kind}'
-        stream.log(entity, rr.SeriesPoints(colors=color, markers=marker, marker_sizes=size,
-                                           names=name), static=True)
-        if records:
-            stream.send_columns(entity,
-                                indexes=_indexes(rr, plotted_rpm([r.speed for r in records]),
-                                                 revision),
-                                columns=rr.Scalars.columns(
-                                    scalars=[r.frequency_hz for r in records]))
-    stream.send_columns('campbell/table', indexes=_indexes(rr, rpm[:1], revision)
-                        + list(table_times),
-                        columns=rr.TextDocument.columns(
-                            text=[critical_markdown(revision, operation)],
-                            media_type=[rr.MediaType.MARKDOWN]))
+    chart = campbell_chart(operation.campbell)
+    sx, sy = chart.scale
+
+    def row(entity, archetype):
+        one_row(rr, stream, f'{CHART}/{entity}' if entity else CHART, revision, archetype)
+
+    row('', rr.Transform3D(scale=[sx, sy, 1.0]))
+    row('grid', rr.LineStrips2D(chart.grid, colors=[GRID_COLOR], radii=[rr.Radius.ui_points(0.8)]))
+    row('axes', rr.LineStrips2D(chart.axes, colors=[AXIS_COLOR], radii=[rr.Radius.ui_points(1.5)]))
+    positions, texts = zip(*chart.ticks)
+    if chart.above:
+        positions += ((0.0, -chart.top_hz - 0.4 / sy),)
+        texts += ('above: ' + '; '.join(chart.above[:3])
+                  + (f'; +{len(chart.above) - 3} more (table)' if len(chart.above) > 3 else ''),)
+    row('ticks', rr.Points2D(positions, labels=texts, colors=[AXIS_COLOR],
+                             radii=[rr.Radius.ui_points(0.1)], show_labels=True))
+    strips, colors, radii, names = [], [], [], []
+    for line in chart.lines:
+        kinds = list(dict.fromkeys(line.classes))
+        for depth, kind in enumerate(kinds):
+            strips.append(line.points)
+            colors.append(CLASS_COLORS.get(kind, CLASS_COLORS['mixed']))
+            radii.append(rr.Radius.ui_points(STROKE_UI[min(len(kinds) - 1 - depth, 3)]))
+            names.append(line.name)
+    row('modes', rr.LineStrips2D(strips, colors=colors, radii=radii, labels=names,
+                                 show_labels=False))
+    row('mode_labels', rr.Points2D(
+        _label_positions(chart, sx, sy),
+        labels=[_span(line.modes) for line in chart.lines],
+        colors=[CLASS_COLORS.get(line.classes[0], CLASS_COLORS['mixed']) for line in chart.lines],
+        radii=[rr.Radius.ui_points(0.1)], show_labels=True))
+    row('harmonics', rr.LineStrips2D([h for _, h in chart.harmonics], colors=[HARMONIC_COLOR],
+                                     radii=[rr.Radius.ui_points(1.0)],
+                                     labels=[f'{k} x f_m' for k, _ in chart.harmonics],
+                                     show_labels=False))
+    # Inside the plot, above the line near its end: clear of the mode labels.
+    tips = [(0.9 * h[1, 0], 0.9 * h[1, 1] - 0.3 / sy) for _, h in chart.harmonics]
+    row('harmonic_labels', rr.Points2D(tips, labels=[f'{k} x f_m' for k, _ in chart.harmonics],
+                                       colors=[HARMONIC_COLOR],
+                                       radii=[rr.Radius.ui_points(0.1)], show_labels=True))
+    excited = [r for r in operation.critical_speeds if not r.suppressed]
+    suppressed = [r for r in operation.critical_speeds if r.suppressed]
+    row('critical/excited', rr.Points2D(
+        [(r.speed * RPM_PER_RAD_S, -r.frequency_hz) for r in excited],
+        colors=[EXCITED_COLOR], radii=[rr.Radius.ui_points(5.0)],
+        labels=[_critical_label(r) for r in excited], show_labels=False))
+    hx, hy = CROSS_HALF / sx, CROSS_HALF / sy
+    crosses, cross_labels = [], []
+    for r in suppressed:
+        x, y = r.speed * RPM_PER_RAD_S, -r.frequency_hz
+        crosses += [np.array([[x - hx, y - hy], [x + hx, y + hy]]),
+                    np.array([[x - hx, y + hy], [x + hx, y - hy]])]
+        cross_labels += [_critical_label(r)] * 2
+    row('critical/suppressed', rr.LineStrips2D(crosses, colors=[SUPPRESSED_COLOR],
+                                               radii=[rr.Radius.ui_points(1.3)],
+                                               labels=cross_labels, show_labels=False))
+    one_row(rr, stream, TABLE, revision,
+            rr.TextDocument(critical_markdown(revision, operation, chart),
+                            media_type=rr.MediaType.MARKDOWN))
 
 
 def record_campbell(operation, path):

@@ -12,8 +12,11 @@ these same helpers.
 """
 
 import functools
+import time
 
 import numpy as np
+
+WALL_TIMELINE = 'wall_time'
 
 
 class _Flat:
@@ -51,8 +54,16 @@ def indexes(rr, times, revision):
 
 
 def one_row(rr, rec, entity, revision, archetype):
-    """Log ``archetype`` as one row at sim_time 0 of ``revision`` (via send_columns)."""
+    """
+    Log ``archetype`` as one row at sim_time 0 of ``revision``, at this wall_time.
+
+    A revision's header is not a function of time: on each of the node's
+    timelines it shows from its revision on (``sim_time`` from 0,
+    ``wall_time`` from the moment it was logged), whichever the time panel
+    shows.
+    """
     times = indexes(rr, np.zeros(1, dtype='timedelta64[ns]'), revision)
+    times.append(rr.TimeColumn(WALL_TIMELINE, timestamp=[time.time()]))
     # One row holding every instance of each component (partition lengths
     # that sum to less than the data would silently drop the rest).
     batches = [batch.partition([len(batch.as_arrow_array())])

@@ -75,7 +75,6 @@ part by part (:class:`RevisionLog`).
 """
 
 import dataclasses
-import time
 
 import numpy as np
 
@@ -85,8 +84,6 @@ from planet_gear_ros.rerun_output.campbell import log_campbell
 from planet_gear_ros.rerun_output.chart import AXIS_COLOR, GRID_COLOR, spectrum_chart
 from planet_gear_ros.rerun_output.columns import one_row
 from planet_gear_ros.rerun_output.drawing import Drawing, NEGLIGIBLE
-from planet_gear_ros.rerun_output.operating_point import (log_operating_point_style,
-                                                          WALL_TIMELINE)
 from planet_gear_ros.rerun_output.palette import distinct_colors, shade
 from planet_gear_ros.rerun_output.sensitivity import log_sensitivities
 from planet_gear_ros.rerun_output.tables import (coordinates_markdown, mode_names,
@@ -296,12 +293,7 @@ class RevisionLog:
                         rr.Points2D([label[0]], labels=[label[1]], colors=[colors[0]],
                                     radii=[radius]))
         if self.operation is not None:
-            # The table shows beside the response (sim_time) and the live
-            # operating point (wall_time), from the moment it was logged.
-            log_campbell(rr, rec, revision, self.operation, table_times=(
-                rr.TimeColumn('sim_time', duration=np.zeros(1, dtype='timedelta64[ns]')),
-                rr.TimeColumn(WALL_TIMELINE, timestamp=[time.time()])))
-            log_operating_point_style(rr, rec)
+            log_campbell(rr, rec, revision, self.operation)
         if self.sensitivities is not None:
             log_sensitivities(rr, rec, revision, self.sensitivities)
         return max(planets, drawn_planets)

@@ -11,12 +11,12 @@ the timeline ``wall_time`` (a timestamp, the moment the sample arrived) and
 
 Entity layout
 -------------
-``campbell/operating_point``
-    ``Scalars`` on the Campbell diagram (:mod:`.campbell`): the excitation
-    frequency k f_m in Hz of the nearest excitable harmonic (f_m itself
-    when nothing is excited) at the speed in whole rpm on the
-    ``input_speed_rpm`` timeline; drawn by a static ``SeriesPoints`` as a
-    black diamond.
+``campbell/chart/operating_point``
+    ``Points2D`` on the Campbell diagram (:mod:`.campbell`, data
+    coordinates rpm and -Hz): a black diamond-sized point at the speed and
+    the excitation frequency k f_m in Hz of the nearest excitable harmonic
+    (f_m itself when nothing is excited), labelled with both; also at
+    ``sim_time`` 0, so that the latest one shows beside the response.
 ``operation/input_speed_rpm``
     ``Scalars``: the speed of the driven member in rpm over ``wall_time``.
 ``operation/margin_percent``
@@ -29,17 +29,11 @@ import math
 import numpy as np
 
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
-from planet_gear_ros.rerun_output.campbell import plotted_rpm, SPEED_TIMELINE
+from planet_gear_ros.rerun_output.campbell import CHART
+from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
 
-WALL_TIMELINE = 'wall_time'
+POINT = f'{CHART}/operating_point'
 POINT_COLOR = (0, 0, 0, 255)
-
-
-def log_operating_point_style(rr, stream):
-    """Log the static style of ``campbell/operating_point``."""
-    stream.log('campbell/operating_point',
-               rr.SeriesPoints(colors=POINT_COLOR, markers='diamond', marker_sizes=6.0,
-                               names='operating point'), static=True)
 
 
 def log_operating_point(rr, stream, wall_time_s, revision, margin):
@@ -63,10 +57,15 @@ def log_operating_point(rr, stream, wall_time_s, revision, margin):
     when = [rr.TimeColumn(WALL_TIMELINE, timestamp=[wall_time_s]),
             rr.TimeColumn('revision', sequence=np.array([revision], dtype=np.int64))]
     frequency = margin.excitation_hz if margin.harmonic else margin.mesh_frequency_hz
-    stream.send_columns('campbell/operating_point',
-                        indexes=when + [rr.TimeColumn(SPEED_TIMELINE,
-                                                      sequence=plotted_rpm([margin.speed]))],
-                        columns=rr.Scalars.columns(scalars=[frequency]))
+    rpm = margin.speed * RPM_PER_RAD_S
+    what = f'{margin.harmonic} x f_m' if margin.harmonic else 'f_m'
+    point = rr.Points2D([(rpm, -frequency)], colors=[POINT_COLOR],
+                        radii=[rr.Radius.ui_points(5.0)],
+                        labels=[f'operating point: {rpm:.0f} rpm, {what} = {frequency:.1f} Hz'],
+                        show_labels=False)
+    stream.send_columns(POINT, indexes=when + [rr.TimeColumn(
+        'sim_time', duration=np.zeros(1, dtype='timedelta64[ns]'))],
+        columns=[batch.partition([1]) for batch in point.as_component_batches()])
     stream.send_columns('operation/input_speed_rpm', indexes=when,
                         columns=rr.Scalars.columns(scalars=[margin.speed * RPM_PER_RAD_S]))
     if math.isfinite(margin.margin_percent):

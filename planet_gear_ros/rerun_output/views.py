@@ -22,7 +22,7 @@ simulated time per second: an 856 Hz mode swings about once a second).
 
 from planet_gear_ros.rerun_output import campbell, fit, sensitivity
 from planet_gear_ros.rerun_output.chart import BOUNDS
-from planet_gear_ros.rerun_output.operating_point import WALL_TIMELINE
+from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
 
 PLAYBACK_SPEED = 1e-3
 VIBRATION = 'Vibration'
@@ -67,15 +67,9 @@ def _vibration(rrb, extent):
 
 
 def _operation(rrb):
-    over_time = f'(timeline {WALL_TIMELINE})'
+    over_time = f'(over timeline {WALL_TIMELINE}: select it below)'
     return rrb.Horizontal(
-        rrb.TimeSeriesView(origin='campbell', contents=['$origin/**', '- /campbell/table'],
-                           name=f'{campbell.VIEW_NAME} (timeline {campbell.SPEED_TIMELINE})',
-                           plot_legend=rrb.PlotLegend(visible=False),
-                           # The whole speed range, not a window around the cursor.
-                           axis_x=rrb.TimeAxis(view_range=rrb.TimeRange(
-                               start=rrb.TimeRangeBoundary.infinite(),
-                               end=rrb.TimeRangeBoundary.infinite()))),
+        campbell.view(rrb),
         rrb.Vertical(
             rrb.TimeSeriesView(origin='operation/input_speed_rpm',
                                name=f'Input speed / rpm {over_time}',
