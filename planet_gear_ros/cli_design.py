@@ -172,8 +172,8 @@ def sweep(parameters, arguments):
         if arguments.rerun:
             from planet_gear_ros.rerun_output import sweep as plots
             from planet_gear_ros.rerun_output.files import recording_file
-            name, _ = plots.timeline(axes[[a.name for a in axes].index(plotted)],
-                                     specs[plotted])
+            name = plots.timeline(axes[[a.name for a in axes].index(plotted)],
+                                  specs[plotted])[0]
             rr, recording = stack.enter_context(recording_file(
                 arguments.rerun, 'sweep', lambda: plots.blueprint(name), option='--rerun'))
             plot = plots.SweepPlot(rr, recording, axes, plotted, specs, modes,

@@ -176,11 +176,14 @@ def test_cli_sweep_grid_to_csv_and_rerun(tmp_path):
                           timeout=60).returncode == 0
     assert {f'/sweep/lines/{k}' for k in range(6)} | {'/sweep/table'} <= entity_paths(recording)
     # Combination 1 is planet_count = 4 (16 modes), over pin_stiffness in N/m.
-    ticks, values = read_scalars(recording, 'sweep/lines/1', timeline='pin_stiffness [N/m]')
-    np.testing.assert_array_equal(ticks, np.round(pins).astype(np.int64))
+    # A log sweep over 1000 log10 of the value: each decade the same width.
+    ticks, values = read_scalars(recording, 'sweep/lines/1',
+                                 timeline='1000 log10(pin_stiffness / (N/m))')
+    np.testing.assert_array_equal(ticks, np.round(1000 * np.log10(pins)).astype(np.int64))
     four = reference.frequencies_hz[1::6]
+    assert np.all(four[:, 0] == 0) and np.all(np.isnan(values[:, 0]))   # no rigid 0 Hz line
     # The grid's pins (low · ratio^t) and np.geomspace differ by rounding.
-    np.testing.assert_allclose(values[:, :16], four[:, :16], rtol=1e-12)
+    np.testing.assert_allclose(values[:, 1:16], four[:, 1:16], rtol=1e-12)
     assert np.all(np.isnan(values[:, 16:]))  # 28 columns, the most modes (N = 8)
     names = read_static(recording, 'sweep/lines/1', 'SeriesLines:names')
     assert names[1] == 'f02 (planet_count=4)' and len(names) == 28
