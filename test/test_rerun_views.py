@@ -48,6 +48,15 @@ def views(path):
     return {v['name']: dict(v, legend=legends.get(path)) for path, v in found.items()}
 
 
+def timelines(path):
+    """Return the names of the timelines of the recording's data."""
+    from rerun.chunk import RrdReader
+    names = set()
+    for chunk in RrdReader(str(path)).stream():
+        names |= {n for n in chunk.to_record_batch().schema.names if ':' not in n}
+    return names - {'rerun.controls.RowId'}
+
+
 def rgb(packed):
     """(r, g, b) of Rerun's packed 0xRRGGBBAA colours."""
     return [((c >> 24) & 255, (c >> 16) & 255, (c >> 8) & 255) for c in packed]
@@ -148,12 +157,13 @@ def test_campbell_operation_and_sensitivity_views_are_laid_out_with_units(record
     parameters, spectrum, path = recordings['default']
     shown = {v['origin']: v for v in views(path).values()}
     campbell = shown['campbell']
-    assert campbell['class'] == 'TimeSeries'
-    assert 'frequency / Hz' in campbell['name'] and 'input speed / rpm' in campbell['name']
-    assert '(timeline input_speed_rpm)' in campbell['name']
-    assert shown['operation/input_speed_rpm']['name'] == 'Input speed / rpm (timeline wall_time)'
+    assert campbell['class'] == '2D'
+    assert 'frequency f / Hz' in campbell['name'] and 'input speed / rpm' in campbell['name']
+    # The live plots need wall_time, and say so in the view.
+    assert (shown['operation/input_speed_rpm']['name']
+            == 'Input speed / rpm (over timeline wall_time: select it below)')
     assert (shown['operation/margin_percent']['name']
-            == 'Separation margin / % (timeline wall_time)')
+            == 'Separation margin / % (over timeline wall_time: select it below)')
     assert shown['campbell/table']['class'] == 'TextDocument'
     assert shown['sensitivity/heatmap']['class'] == 'Tensor'
     assert '(p/f) df/dp' in shown['sensitivity/heatmap']['name']
@@ -163,10 +173,10 @@ def test_campbell_operation_and_sensitivity_views_are_laid_out_with_units(record
     assert shown['fit/residual_hz']['class'] == 'BarChart'
     assert '/ Hz' in shown['fit/residual_hz']['name']
     # The views have data: the revision's Campbell diagram and heat map are in the recording.
-    rpm, modes = read_scalars(path, 'campbell/modes', timeline='input_speed_rpm')
-    assert modes.shape[1] == np.count_nonzero(spectrum.frequencies_hz)
-    np.testing.assert_allclose(modes[0], spectrum.frequencies_hz[spectrum.frequencies_hz > 0],
-                               rtol=1e-9)                          # at rest: the spectrum
+    ((_, strips),) = read_rows(path, 'campbell/chart/modes', 'LineStrips2D:strips', 'revision')
+    at_rest = sorted({round(-strip[0][1], 6) for strip in strips})
+    vibrating = spectrum.frequencies_hz[spectrum.frequencies_hz > 0]
+    np.testing.assert_allclose(at_rest, np.unique(np.round(vibrating, 6)), rtol=1e-6)
     ((revision, cell),) = read_rows(path, 'sensitivity/heatmap', 'Tensor:data', 'revision')
     assert revision == 0 and cell[0]['shape'][0] == len(spectrum.frequencies_hz)
     # The colour key gives the full-colour value: the largest |(p/f) df/dp| of the revision.
@@ -179,3 +189,4 @@ def test_campbell_operation_and_sensitivity_views_are_laid_out_with_units(record
     ((at, _),) = read_rows(path, 'campbell/table', 'TextDocument:text', 'sim_time')
     assert int(at) == 0
     assert len(read_rows(path, 'campbell/table', 'TextDocument:text', 'wall_time')) == 1
+    assert 'input_speed_rpm' not in timelines(path)       # nothing needs its own timeline

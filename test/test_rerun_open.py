@@ -1,0 +1,118 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""What a recording shows on first open: whole diagrams, data on every timeline, units."""
+
+import numpy as np
+from planet_gear_ros.core import Parameters
+from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
+from planet_gear_ros.core.revision import compute_revision
+from planet_gear_ros.rerun_output import record_file
+from planet_gear_ros.rerun_output.campbell import CLASS_COLORS, record_campbell
+from planet_gear_ros.rerun_output.campbell_chart import BOUNDS, campbell_chart
+import pytest
+from rrd_reader import read_rows
+
+HEADER = ('spectrum/chart/bars', 'spectrum/table', 'parameters', 'gearbox/sun',
+          'campbell/chart', 'campbell/chart/modes', 'campbell/table', 'sensitivity/heatmap',
+          'sensitivity/table')
+
+
+def blueprint_values(path):
+    """Return {component: value} of every blueprint entity, keyed by (entity, component)."""
+    from rerun.chunk import RrdReader
+    reader = RrdReader(str(path))
+    (store,) = reader.blueprints()
+    found = {}
+    for chunk in reader.stream(store=store):
+        batch = chunk.to_record_batch()
+        for name in batch.schema.names:
+            if ':' in name:
+                found[(chunk.entity_path, name)] = batch.column(name).to_pylist()[-1]
+    return found
+
+
+def _of(values, component):
+    return [v for (_, name), v in values.items() if name == component]
+
+
+@pytest.fixture(scope='module')
+def operations():
+    """The operation analyses of both formulations' defaults."""
+    return {model: compute_revision(Parameters(model=model)).operation
+            for model in ('pust_pesek_radolfova', 'lin_parker')}
+
+
+def test_campbell_file_opens_on_the_whole_diagram_with_units(operations, tmp_path):
+    path = tmp_path / 'campbell.rrd'
+    operation = operations['pust_pesek_radolfova']
+    record_campbell(operation, path)
+    values = blueprint_values(path)
+    (bounds,) = _of(values, 'VisualBounds2D:range')
+    assert bounds[0] == {'x_range': list(BOUNDS[0]), 'y_range': list(BOUNDS[1])}
+    assert _of(values, 'TimePanelBlueprint:timeline') == [['sim_time']]
+    # No legend anywhere: a 2-D view has none, the time series views have theirs off.
+    assert all(v == [False] for v in _of(values, 'PlotLegend:visible'))
+    ((_, texts),) = read_rows(path, 'campbell/chart/ticks', 'Points2D:labels', 'revision')
+    assert {'input speed / rpm', 'f / Hz', '0', '2000', '6000'} <= set(texts)
+    assert not any(t.startswith('#') for t in texts)
+    ((_, (scale,)),) = read_rows(path, 'campbell/chart', 'Transform3D:scale', 'revision')
+    chart = campbell_chart(operation.campbell)
+    # The scene holds the axes exactly: 0..top rpm and 0..top Hz fill WIDTH x HEIGHT.
+    assert scale[0] == pytest.approx(10.0 / 6000.0, rel=1e-6)
+    assert scale[1] * chart.top_hz == pytest.approx(7.0, rel=1e-6)
+    assert -BOUNDS[1][0] > 7.0 and BOUNDS[0][1] > 10.0      # titles and labels inside
+
+
+def test_campbell_lines_labels_and_markers_are_told_apart(operations, tmp_path):
+    path = tmp_path / 'campbell.rrd'
+    operation = operations['pust_pesek_radolfova']
+    record_campbell(operation, path)
+
+    def row(entity, column):
+        ((_, value),) = read_rows(path, f'campbell/chart/{entity}', column, 'revision')
+        return value
+    strips, names = row('modes', 'LineStrips2D:strips'), row('modes', 'LineStrips2D:labels')
+    colors, radii = row('modes', 'LineStrips2D:colors'), row('modes', 'LineStrips2D:radii')
+    cluster = [i for i, s in enumerate(strips) if abs(s[0][1] + 1779.39) < 0.01]
+    # The four-fold 1779 Hz line: one stroke per class, nested (distinct widths and colours).
+    assert len(cluster) == 3
+    assert len({radii[i] for i in cluster}) == 3 and len({colors[i] for i in cluster}) == 3
+    packed = {(c[0] << 24) | (c[1] << 16) | (c[2] << 8) | c[3] for c in CLASS_COLORS.values()}
+    assert {colors[i] for i in cluster} <= packed
+    assert names[cluster[0]] == 'modes 05-08: 1779.4 Hz (rotational, planet, 2 translational)'
+    assert row('harmonic_labels', 'Points2D:labels') == ['1 x f_m', '2 x f_m', '3 x f_m']
+    excited = [r for r in operation.critical_speeds if not r.suppressed]
+    suppressed = [r for r in operation.critical_speeds if r.suppressed]
+    points = row('critical/excited', 'Points2D:positions')
+    np.testing.assert_allclose(sorted(p[0] for p in points),
+                               sorted(r.speed * RPM_PER_RAD_S for r in excited), rtol=1e-6)
+    assert len(row('critical/suppressed', 'LineStrips2D:strips')) == 2 * len(suppressed)
+    hover = row('critical/excited', 'Points2D:labels')
+    assert hover[0] == '1225 rpm: 3 x f_m meets mode 04 (rotational) at 1225.3 Hz, EXCITED'
+
+
+def test_lin_parker_frequency_axis_ends_where_the_harmonics_do(operations):
+    campbell = operations['lin_parker'].campbell
+    chart = campbell_chart(campbell)
+    reach = max(campbell.harmonics) * campbell.mesh_hz_per_rad_s * campbell.speeds_rad_s[-1]
+    assert reach <= chart.top_hz <= 1.2 * reach            # 6336 Hz, not 13 kHz
+    assert all(r.frequency_hz <= chart.top_hz for r in campbell.critical_speeds)
+    above = [name for name in chart.above]
+    assert any(name.startswith('mode 21: 13071.1 Hz') for name in above)
+    # The speed-split pairs are two lines, each named with both frequencies.
+    split = [line for line in chart.lines if line.modes in ((1,), (2,))]
+    assert len(split) == 2
+    assert split[0].name == ('mode 02: 727.3 Hz at rest, 707.2 Hz at top speed '
+                             '(translational)')
+
+
+def test_every_header_view_shows_on_every_timeline(tmp_path):
+    path = tmp_path / 'default.rrd'
+    record_file(Parameters(response_duration_s=0.002), path)
+    for entity in HEADER:
+        for timeline in ('sim_time', 'revision', 'wall_time'):
+            column = ('TextDocument:text' if entity.endswith(('table', 'parameters'))
+                      else 'Tensor:data' if entity.endswith('heatmap')
+                      else 'Transform3D:scale' if entity == 'campbell/chart'
+                      else 'LineStrips2D:strips')
+            assert len(read_rows(path, entity, column, timeline)) == 1, (entity, timeline)
