@@ -327,19 +327,20 @@ def test_recording_holds_the_campbell_diagram_and_the_operating_point(start, pro
     probe.spin_until(lambda: len(probe.critical) == 2, what='the second critical_speeds')
     assert node.stop(signal.SIGINT) == 0
     path = folder / 'op.rrd'
-    rpm, excitation = read_scalars(path, 'campbell/operating_point', 'input_speed_rpm')
-    assert set(rpm) == {3000}
-    np.testing.assert_allclose(excitation, 3000.0, rtol=1e-5)     # 3 f_m
+    # On the Campbell diagram, in its data coordinates (rpm, -Hz): 3 f_m at 3000 rpm.
+    points = read_rows(path, 'campbell/chart/operating_point', 'Points2D:positions',
+                       'wall_time')
+    assert points
+    np.testing.assert_allclose([p[0] for _, p in points], [[3000.0, -3000.0]] * len(points),
+                               rtol=1e-5)
     _, speeds = read_scalars(path, 'operation/input_speed_rpm', 'wall_time')
     np.testing.assert_allclose(speeds, 3000.0, rtol=1e-6)
-    harmonics = read_rows(path, 'campbell/harmonics', 'Scalars:scalars', 'revision')
-    widths = {}
-    for revision, row in harmonics:
-        widths.setdefault(int(revision), set()).add(len(row))
-    assert widths == {0: {3}, 1: {2}}
+    harmonics = read_rows(path, 'campbell/chart/harmonics', 'LineStrips2D:strips', 'revision')
+    assert {int(revision): len(strips) for revision, strips in harmonics} == {0: 3, 1: 2}
     campbell = compute_revision(Parameters()).operation.campbell
-    modes = read_rows(path, 'campbell/modes', 'Scalars:scalars', 'revision')
-    assert len([row for revision, row in modes if revision == 0]) == len(campbell.speeds_rad_s)
+    modes = read_rows(path, 'campbell/chart/modes', 'LineStrips2D:strips', 'revision')
+    lengths = {len(strip) for revision, strips in modes if revision == 0 for strip in strips}
+    assert lengths == {len(campbell.speeds_rad_s)}
 
 
 def _isolated_critical_speed(rows, clearance=0.2):

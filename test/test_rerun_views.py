@@ -184,7 +184,7 @@ def test_campbell_operation_and_sensitivity_views_are_laid_out_with_units(record
     top = np.nanmax(np.abs(normalised))
     assert f'yellow raises f, blue lowers it, full colour at ±{top:.3g}' in markdown(
         path, 'sensitivity/table')
-    assert 'black diamond' in markdown(path, 'campbell/table')     # the key of the diagram
+    assert 'black dot' in markdown(path, 'campbell/table')     # the key of the diagram
     # Beside the response (sim_time) and the live operating point (wall_time) too.
     ((at, _),) = read_rows(path, 'campbell/table', 'TextDocument:text', 'sim_time')
     assert int(at) == 0

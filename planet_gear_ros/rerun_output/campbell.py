@@ -117,7 +117,7 @@ def critical_markdown(revision, operation, chart):
              'green translational, orange planet, grey mixed; a multiple frequency as nested '
              'strokes, one per class), harmonics k x f_m dark grey, critical speeds red '
              'circles (excited) and dark grey crosses (suppressed by phasing), the operating '
-             'point a black diamond; hover for names and values.', '',
+             'point a black dot; hover for names and values.', '',
              '| rad/s | rpm | harmonic | mode | class | k | f / Hz | phasing |',
              '|---:|---:|---:|---:|:---|---:|---:|:---|']
     for r in operation.critical_speeds:
@@ -159,9 +159,10 @@ def log_campbell(rr, stream, revision, operation):
     row('axes', rr.LineStrips2D(chart.axes, colors=[AXIS_COLOR], radii=[rr.Radius.ui_points(1.5)]))
     positions, texts = zip(*chart.ticks)
     if chart.above:
-        positions += ((0.0, -chart.top_hz - 0.4 / sy),)
-        texts += ('above: ' + '; '.join(chart.above[:3])
-                  + (f'; +{len(chart.above) - 3} more (table)' if len(chart.above) > 3 else ''),)
+        positions += ((chart.top_rpm / 2, -chart.top_hz - 0.45 / sy),)
+        texts += (f'above {chart.top_hz:g} Hz: mode '
+                  + ', '.join(name.split(':')[0].split()[-1] for name in chart.above)
+                  + ' (see the table)',)
     row('ticks', rr.Points2D(positions, labels=texts, colors=[AXIS_COLOR],
                              radii=[rr.Radius.ui_points(0.1)], show_labels=True))
     strips, colors, radii, names = [], [], [], []

@@ -13,7 +13,7 @@ Entity layout
 -------------
 ``campbell/chart/operating_point``
     ``Points2D`` on the Campbell diagram (:mod:`.campbell`, data
-    coordinates rpm and -Hz): a black diamond-sized point at the speed and
+    coordinates rpm and -Hz): a black dot at the speed and
     the excitation frequency k f_m in Hz of the nearest excitable harmonic
     (f_m itself when nothing is excited), labelled with both; also at
     ``sim_time`` 0, so that the latest one shows beside the response.

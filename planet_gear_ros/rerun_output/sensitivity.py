@@ -3,6 +3,10 @@
 """
 The frequency sensitivities of a revision in Rerun: a heat map and its legend.
 
+Rerun 0.41's tensor view can neither label its rows and columns nor show a
+colour bar, so the view draws the heat map as an image in a 2-D view, with
+its row labels (mode and frequency), column numbers and a colour key.
+
 Entity layout (per revision, at ``sim_time`` 0 and on the ``revision``
 timeline, like the spectrum of :mod:`.layout`)
 ----------------------------------------------------------------------------
@@ -15,6 +19,13 @@ timeline, like the spectrum of :mod:`.layout`)
     symmetric, ±max |value|, for the diverging colour map of :func:`view`.
     NaN (a rigid mode that stops being rigid, inactive parameters) is drawn
     as 0; the table says which.
+``sensitivity/map``, ``sensitivity/map/cells``, ``sensitivity/map/labels``
+    What the view shows: a ``Transform3D`` scaling (column, row) into a
+    fixed scene, an RGB ``Image`` of one pixel per cell (blue lowers f,
+    grey 0 or NaN, yellow raises f; full colour at ±max |value|), the row
+    labels ``5: 1779.4 Hz`` and the column numbers of ``sensitivity/table``.
+``sensitivity/key``, ``sensitivity/key/bar``, ``sensitivity/key_labels``
+    The colour key beside it: a gradient from -max to +max with its values.
 ``sensitivity/table``
     Markdown ``TextDocument``: the column order (index, parameter, unit,
     value, inactive or not), then the table of normalised values (4
@@ -28,19 +39,69 @@ import numpy as np
 from planet_gear_ros.rerun_output.columns import one_row
 
 HEATMAP = 'sensitivity/heatmap'
+MAP = 'sensitivity/map'
+KEY = 'sensitivity/key'
 TABLE = 'sensitivity/table'
-VIEW_NAME = 'Sensitivities (p/f) df/dp / 1 (% per %): modes (rows) x parameters (columns)'
+VIEW_NAME = ('Sensitivities (p/f) df/dp / 1 (% per %): modes (rows) x parameters '
+             '(columns, see the table)')
+#: Scene of the map: the cells fill WIDTH x HEIGHT, the key sits right of them.
+WIDTH, HEIGHT = 8.0, 8.0
+BOUNDS = ([-2.4, WIDTH + 2.6], [-1.1, HEIGHT + 0.6])
+LOWERS, ZERO, RAISES = (40, 90, 200), (225, 225, 225), (235, 175, 0)
+KEY_STEPS = 65
+TEXT_COLOR = (70, 70, 70)
 
 
 def view():
     """Return the blueprint views: the heat map above its legend (place beside the spectrum)."""
     import rerun.blueprint as rrb
     return rrb.Vertical(
-        rrb.TensorView(origin=HEATMAP, name=VIEW_NAME,
-                       scalar_mapping=rrb.archetypes.TensorScalarMapping(
-                           colormap='CyanToYellow')),
+        rrb.Spatial2DView(origin='sensitivity', name=VIEW_NAME,
+                          visual_bounds=rrb.VisualBounds2D(x_range=BOUNDS[0],
+                                                           y_range=BOUNDS[1])),
         rrb.TextDocumentView(origin=TABLE, name='Sensitivity columns'),
         row_shares=[2, 1])
+
+
+def colours(values, top):
+    """
+    Return the RGB (uint8) of ``values`` on the diverging scale of ±``top``.
+
+    Blue lowers f, yellow raises it, light grey 0 (and NaN).
+    """
+    t = np.clip(np.nan_to_num(np.asarray(values, dtype=float), nan=0.0) / top, -1.0, 1.0)
+    t = t[..., None]
+    zero, lowers, raises = (np.array(c, dtype=float) for c in (ZERO, LOWERS, RAISES))
+    rgb = np.where(t < 0, zero + (lowers - zero) * -t, zero + (raises - zero) * t)
+    return np.rint(rgb).astype(np.uint8)
+
+
+def _log_map(rr, stream, revision_number, table, top):
+    values = np.asarray(table.normalised, dtype=np.float64)
+    modes, columns = values.shape
+    sx, sy = WIDTH / columns, HEIGHT / modes
+    one_row(rr, stream, MAP, revision_number, rr.Transform3D(scale=[sx, sy, 1.0]))
+    one_row(rr, stream, f'{MAP}/cells', revision_number, rr.Image(colours(values, top)))
+    # Labels in cell units; Rerun centres a label below its point.
+    positions = [(-1.1 / sx, i + 0.3) for i in range(modes)]
+    texts = [f'{i + 1}: {f:.1f} Hz' for i, f in enumerate(table.frequencies_hz)]
+    positions += [(j + 0.5, -0.45 / sy) for j in range(columns)]
+    texts += [str(j) for j in range(columns)]
+    positions += [(columns / 2, -0.9 / sy), (-1.1 / sx, -0.45 / sy)]
+    texts += ['parameter (column of the table below)', 'mode: f']
+    one_row(rr, stream, f'{MAP}/labels', revision_number,
+            rr.Points2D(positions, labels=texts, colors=[TEXT_COLOR],
+                        radii=[rr.Radius.ui_points(0.1)], show_labels=True))
+    steps = np.linspace(top, -top, KEY_STEPS)
+    one_row(rr, stream, KEY, revision_number,
+            rr.Transform3D(translation=[WIDTH + 0.5, 0.0, 0.0],
+                           scale=[0.4, HEIGHT / KEY_STEPS, 1.0]))
+    one_row(rr, stream, f'{KEY}/bar', revision_number, rr.Image(colours(steps[:, None], top)))
+    one_row(rr, stream, f'{KEY}_labels', revision_number, rr.Points2D(
+        [(WIDTH + 1.6, 0.15), (WIDTH + 1.6, HEIGHT / 2 - 0.1), (WIDTH + 1.6, HEIGHT - 0.35),
+         (WIDTH + 0.7, HEIGHT + 0.2)],
+        labels=[f'+{top:.3g} raises f', '0', f'-{top:.3g} lowers f', '(p/f) df/dp'],
+        colors=[TEXT_COLOR], radii=[rr.Radius.ui_points(0.1)], show_labels=True))
 
 
 def _cell(value):
@@ -94,6 +155,7 @@ def log_sensitivities(rr, stream, revision_number, table):
     top = _colour_range(table)
     one_row(rr, stream, HEATMAP, revision_number,
             rr.Tensor(values, dim_names=['mode', 'parameter'], value_range=(-top, top)))
+    _log_map(rr, stream, revision_number, table, top)
     one_row(rr, stream, TABLE, revision_number,
             rr.TextDocument(sensitivity_markdown(revision_number, table),
                             media_type=rr.MediaType.MARKDOWN))

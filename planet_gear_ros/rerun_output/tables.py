@@ -16,6 +16,10 @@ CLASS_MEANING = {
 }
 
 
+#: A longer list is cut, so that the unit column stays on screen.
+LIST_CHARS = 48
+
+
 def _md(value):
     return str(value).replace('|', '\\|').replace('\n', ' ')
 
@@ -28,7 +32,13 @@ def _format_value(spec, value):
     if spec.kind == 'str':
         return f'`{value}`' if value else '(empty)'
     if spec.kind == 'str_array':
-        return '[' + ', '.join(value) + ']'
+        text = ', '.join(value)
+        if len(text) <= LIST_CHARS:
+            return f'[{text}]'
+        shown = []
+        while len(', '.join(shown + [value[len(shown)]])) <= LIST_CHARS - 12:
+            shown.append(value[len(shown)])
+        return f'[{", ".join(shown)}, … {len(value) - len(shown)} more]'
     return str(value).lower() if isinstance(value, bool) else str(value)
 
 

@@ -48,7 +48,7 @@ def _vibration(rrb, extent):
                                           name='Coordinates')),
             row_shares=[1, 1]),
         rrb.Vertical(
-            rrb.Spatial2DView(origin='gearbox', name='Gearbox (amplified)',
+            rrb.Spatial2DView(origin='gearbox', name='Gearbox (amplified; in the carrier frame)',
                               visual_bounds=rrb.VisualBounds2D(x_range=[-bound, bound],
                                                                y_range=[-bound, bound])),
             rrb.TimeSeriesView(origin='response/modal',
