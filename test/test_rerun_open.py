@@ -37,7 +37,7 @@ def _of(values, component):
 
 @pytest.fixture(scope='module')
 def operations():
-    """The operation analyses of both formulations' defaults."""
+    """Return the operation analyses of both formulations' defaults."""
     return {model: compute_revision(Parameters(model=model)).operation
             for model in ('pust_pesek_radolfova', 'lin_parker')}
 
@@ -52,7 +52,7 @@ def test_campbell_file_opens_on_the_whole_diagram_with_units(operations, tmp_pat
     assert _of(values, 'TimePanelBlueprint:timeline') == [['sim_time']]
     # No legend anywhere: a 2-D view has none, the time series views have theirs off.
     assert all(v == [False] for v in _of(values, 'PlotLegend:visible'))
-    ((_, texts),) = read_rows(path, 'campbell/chart/ticks', 'Points2D:labels', 'revision')
+    ((_, texts),) = read_rows(path, 'campbell/chart/labels', 'Points2D:labels', 'revision')
     assert {'input speed / rpm', 'f / Hz', '0', '2000', '6000'} <= set(texts)
     assert not any(t.startswith('#') for t in texts)
     ((_, (scale,)),) = read_rows(path, 'campbell/chart', 'Transform3D:scale', 'revision')
@@ -80,7 +80,8 @@ def test_campbell_lines_labels_and_markers_are_told_apart(operations, tmp_path):
     packed = {(c[0] << 24) | (c[1] << 16) | (c[2] << 8) | c[3] for c in CLASS_COLORS.values()}
     assert {colors[i] for i in cluster} <= packed
     assert names[cluster[0]] == 'modes 05-08: 1779.4 Hz (rotational, planet, 2 translational)'
-    assert row('harmonic_labels', 'Points2D:labels') == ['1 x f_m', '2 x f_m', '3 x f_m']
+    assert row('labels', 'Points2D:labels')[-3:] == ['1 x f_m', '2 x f_m', '3 x f_m']
+    assert row('harmonics', 'LineStrips2D:labels') == ['1 x f_m', '2 x f_m', '3 x f_m']
     excited = [r for r in operation.critical_speeds if not r.suppressed]
     suppressed = [r for r in operation.critical_speeds if r.suppressed]
     points = row('critical/excited', 'Points2D:positions')
@@ -116,3 +117,54 @@ def test_every_header_view_shows_on_every_timeline(tmp_path):
                       else 'Transform3D:scale' if entity == 'campbell/chart'
                       else 'LineStrips2D:strips')
             assert len(read_rows(path, entity, column, timeline)) == 1, (entity, timeline)
+
+
+def test_heat_map_has_row_labels_column_numbers_and_a_colour_key(tmp_path):
+    from planet_gear_ros.rerun_output.sensitivity import colours
+    path = tmp_path / 'default.rrd'
+    parameters = Parameters(response_duration_s=0.002)
+    record_file(parameters, path)
+    table = compute_revision(parameters).sensitivities
+    ((_, (cells,)),) = read_rows(path, 'sensitivity/map/cells', 'Image:buffer', 'revision')
+    ((_, (form,)),) = read_rows(path, 'sensitivity/map/cells', 'Image:format', 'revision')
+    modes, columns = table.normalised.shape
+    assert (form['height'], form['width']) == (modes, columns + 2)
+    top = np.nanmax(np.abs(table.normalised))
+    image = np.asarray(cells, dtype=np.uint8).reshape(modes, columns + 2, 4)
+    np.testing.assert_array_equal(image[:, :columns, :3], colours(table.normalised, top))
+    assert np.all(image[:, columns, 3] == 0)          # a transparent gap, then the key
+    np.testing.assert_array_equal(image[[0, -1], -1, :3], [(235, 175, 0), (40, 90, 200)])
+    # The largest value in full colour, its sign in the hue (yellow up, blue down).
+    i, j = np.unravel_index(np.nanargmax(np.abs(table.normalised)), table.normalised.shape)
+    expected = (235, 175, 0) if table.normalised[i, j] > 0 else (40, 90, 200)
+    assert tuple(image[i, j, :3]) == expected
+    ((_, labels),) = read_rows(path, 'sensitivity/map/labels', 'Points2D:labels', 'revision')
+    assert '5: 1779.4 Hz' in labels and [str(c) for c in range(columns)] == [
+        t for t in labels if t.isdigit()][:columns]
+    assert f'+{top:.3g} raises f' in labels and f'-{top:.3g} lowers f' in labels
+
+
+def test_parameters_table_keeps_every_row_short():
+    from planet_gear_ros.rerun_output.tables import LIST_CHARS, parameters_markdown
+    parameters = Parameters()
+    rows = [line for line in parameters_markdown(0, parameters).splitlines()
+            if line.startswith('| ') and line.count('|') == 4]
+    values = {row.split('|')[1].strip(): row.split('|')[2].strip() for row in rows}
+    assert all(len(v) <= LIST_CHARS for v in values.values()), max(values.values(), key=len)
+    count = len(parameters.sensitivity_parameters)
+    assert values['sensitivity_parameters'].startswith('[ring_mesh_stiffness, ')
+    assert values['sensitivity_parameters'].endswith(f'… {count - 1} more]')
+
+
+def test_sweep_file_opens_on_the_whole_range_without_legend(tmp_path):
+    from planet_gear_ros.rerun_output.files import recording_file
+    from planet_gear_ros.rerun_output.sweep import blueprint
+    path = tmp_path / 'sweep.rrd'
+    name = '1000 log10(pin_stiffness / (N/m))'
+    with recording_file(path, 'sweep', lambda: blueprint(name)):
+        pass
+    values = blueprint_values(path)
+    assert _of(values, 'PlotLegend:visible') == [[False]]
+    # Both ends unbounded: the whole swept range, not a window at the cursor.
+    assert _of(values, 'TimeAxis:view_range') == [[{'start': None, 'end': None}]]
+    assert _of(values, 'TimePanelBlueprint:timeline') == [[name]]

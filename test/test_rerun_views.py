@@ -165,8 +165,8 @@ def test_campbell_operation_and_sensitivity_views_are_laid_out_with_units(record
     assert (shown['operation/margin_percent']['name']
             == 'Separation margin / % (over timeline wall_time: select it below)')
     assert shown['campbell/table']['class'] == 'TextDocument'
-    assert shown['sensitivity/heatmap']['class'] == 'Tensor'
-    assert '(p/f) df/dp' in shown['sensitivity/heatmap']['name']
+    assert shown['sensitivity']['class'] == '2D'       # the labelled map, not a tensor view
+    assert '(p/f) df/dp' in shown['sensitivity']['name']
     assert shown['sensitivity/table']['class'] == 'TextDocument'
     # The node's fits (none in a CLI recording) have their place beside it.
     assert shown['fit/result']['class'] == 'TextDocument'

@@ -20,21 +20,24 @@ Entity layout
     planet, grey mixed). Coinciding modes (a multiple frequency) are
     drawn as nested strokes, one per class, widest first, so every class
     on the line shows; each strip's label (on hover) names the modes,
-    frequency and classes, e.g. ``modes 05-08: 1779.4 Hz (rotational, 3 planet)``.
-``campbell/chart/mode_labels``
-    ``Points2D`` labels at the right end of each line: its mode numbers.
-``campbell/chart/harmonics``, ``campbell/chart/harmonic_labels``
+    frequency and classes, e.g. ``modes 05-08: 1779.4 Hz (rotational, planet, 2
+    translational)``.
+``campbell/chart/harmonics``
     The mesh harmonics k f_m = k c Ω (dark grey lines, cut at the top of the
-    plot), labelled ``1 x f_m``, ... at their ends.
+    plot), named ``1 x f_m``, ... on hover.
 ``campbell/chart/critical/excited``
     ``Points2D``: red circles at the excited critical speeds; the label
     (on hover) gives rpm, harmonic, mode and frequency.
 ``campbell/chart/critical/suppressed``
     ``LineStrips2D``: dark grey crosses where planet phasing suppresses
     the excitation; labelled the same way.
-``campbell/chart/axes``, ``campbell/chart/grid``, ``campbell/chart/ticks``
-    The axes, grid lines, tick labels and the titles ``input speed / rpm``
-    and ``f / Hz``; the modes above the plotted band are listed above it.
+``campbell/chart/frame``
+    The axes and grid lines.
+``campbell/chart/labels``
+    ``Points2D`` labels: ticks, the titles ``input speed / rpm`` and ``f /
+    Hz``, the modes above the plotted band, the mode numbers at the right
+    end of each line (pushed apart where lines end close together) and the
+    harmonics' names near their ends.
 ``campbell/table``
     Markdown ``TextDocument``: every critical speed (rad/s, rpm, harmonic,
     mode, class, wave number, frequency, phasing), the gearing, the lines.
@@ -101,6 +104,26 @@ def _label_positions(chart, sx, sy):
     return [(chart.top_rpm + 0.3 / sx, -(y - 0.12) / sy) for y in placed]
 
 
+def _labels(rr, chart):
+    """Tick labels, axis titles, the modes above, line and harmonic labels: one Points2D."""
+    sx, sy = chart.scale
+    labels = [(position, text, AXIS_COLOR) for position, text in chart.ticks]
+    if chart.above:
+        labels.append(((chart.top_rpm / 2, -chart.top_hz - 0.45 / sy),
+                       f'above {chart.top_hz:g} Hz: mode '
+                       + ', '.join(name.split(':')[0].split()[-1] for name in chart.above)
+                       + ' (see the table)', AXIS_COLOR))
+    labels += [(position, _span(line.modes), CLASS_COLORS.get(line.classes[0],
+                                                              CLASS_COLORS['mixed']))
+               for position, line in zip(_label_positions(chart, sx, sy), chart.lines)]
+    # Inside the plot, above the line near its end: clear of the mode labels.
+    labels += [((0.9 * h[1, 0], 0.9 * h[1, 1] - 0.3 / sy), f'{k} x f_m', HARMONIC_COLOR)
+               for k, h in chart.harmonics]
+    positions, texts, colors = zip(*labels)
+    return rr.Points2D(positions, labels=texts, colors=colors,
+                       radii=[rr.Radius.ui_points(0.1)], show_labels=True)
+
+
 def _critical_label(r):
     return (f'{r.speed * RPM_PER_RAD_S:.0f} rpm: {r.harmonic} x f_m meets mode '
             f'{r.mode_number:02d} ({r.mode_class}) at {r.frequency_hz:.1f} Hz, '
@@ -155,16 +178,12 @@ def log_campbell(rr, stream, revision, operation):
         one_row(rr, stream, f'{CHART}/{entity}' if entity else CHART, revision, archetype)
 
     row('', rr.Transform3D(scale=[sx, sy, 1.0]))
-    row('grid', rr.LineStrips2D(chart.grid, colors=[GRID_COLOR], radii=[rr.Radius.ui_points(0.8)]))
-    row('axes', rr.LineStrips2D(chart.axes, colors=[AXIS_COLOR], radii=[rr.Radius.ui_points(1.5)]))
-    positions, texts = zip(*chart.ticks)
-    if chart.above:
-        positions += ((chart.top_rpm / 2, -chart.top_hz - 0.45 / sy),)
-        texts += (f'above {chart.top_hz:g} Hz: mode '
-                  + ', '.join(name.split(':')[0].split()[-1] for name in chart.above)
-                  + ' (see the table)',)
-    row('ticks', rr.Points2D(positions, labels=texts, colors=[AXIS_COLOR],
-                             radii=[rr.Radius.ui_points(0.1)], show_labels=True))
+    # Few entities: each row costs Rerun some milliseconds, whatever its size.
+    row('frame', rr.LineStrips2D(
+        chart.grid + chart.axes,
+        colors=[GRID_COLOR] * len(chart.grid) + [AXIS_COLOR] * len(chart.axes),
+        radii=[rr.Radius.ui_points(0.8)] * len(chart.grid)
+        + [rr.Radius.ui_points(1.5)] * len(chart.axes)))
     strips, colors, radii, names = [], [], [], []
     for line in chart.lines:
         kinds = list(dict.fromkeys(line.classes))
@@ -175,20 +194,11 @@ def log_campbell(rr, stream, revision, operation):
             names.append(line.name)
     row('modes', rr.LineStrips2D(strips, colors=colors, radii=radii, labels=names,
                                  show_labels=False))
-    row('mode_labels', rr.Points2D(
-        _label_positions(chart, sx, sy),
-        labels=[_span(line.modes) for line in chart.lines],
-        colors=[CLASS_COLORS.get(line.classes[0], CLASS_COLORS['mixed']) for line in chart.lines],
-        radii=[rr.Radius.ui_points(0.1)], show_labels=True))
     row('harmonics', rr.LineStrips2D([h for _, h in chart.harmonics], colors=[HARMONIC_COLOR],
                                      radii=[rr.Radius.ui_points(1.0)],
                                      labels=[f'{k} x f_m' for k, _ in chart.harmonics],
                                      show_labels=False))
-    # Inside the plot, above the line near its end: clear of the mode labels.
-    tips = [(0.9 * h[1, 0], 0.9 * h[1, 1] - 0.3 / sy) for _, h in chart.harmonics]
-    row('harmonic_labels', rr.Points2D(tips, labels=[f'{k} x f_m' for k, _ in chart.harmonics],
-                                       colors=[HARMONIC_COLOR],
-                                       radii=[rr.Radius.ui_points(0.1)], show_labels=True))
+    row('labels', _labels(rr, chart))
     excited = [r for r in operation.critical_speeds if not r.suppressed]
     suppressed = [r for r in operation.critical_speeds if r.suppressed]
     row('critical/excited', rr.Points2D(

@@ -80,9 +80,10 @@ def _groups(frequencies):
     """Group the columns of ``frequencies`` (S, n) whose curves coincide."""
     groups = []
     for j in range(frequencies.shape[1]):
+        column = frequencies[:, j]
         for group in groups:
             reference = frequencies[:, group[0]]
-            if np.allclose(frequencies[:, j], reference, rtol=COINCIDENT, atol=1e-9):
+            if np.all(np.abs(column - reference) <= COINCIDENT * np.abs(reference) + 1e-9):
                 group.append(j)
                 break
         else:
@@ -114,9 +115,10 @@ def line_name(modes, classes, frequencies, speed_dependent):
 
 def campbell_chart(campbell):
     """
-    Lay out the diagram of ``campbell`` (:class:`~planet_gear_ros.core.operation.campbell.Campbell`).
+    Lay out the Campbell diagram of ``campbell``.
 
-    Rigid modes (0 Hz at every speed) are left out.
+    ``campbell`` is a :class:`~planet_gear_ros.core.operation.campbell.Campbell`;
+    rigid modes (0 Hz at every speed) are left out.
     """
     rpm = np.asarray(campbell.speeds_rpm, dtype=float)
     f = np.asarray(campbell.frequencies_hz, dtype=float)

@@ -62,13 +62,15 @@ def one_row(rr, rec, entity, revision, archetype):
     ``wall_time`` from the moment it was logged), whichever the time panel
     shows.
     """
-    times = indexes(rr, np.zeros(1, dtype='timedelta64[ns]'), revision)
-    times.append(rr.TimeColumn(WALL_TIMELINE, timestamp=[time.time()]))
-    # One row holding every instance of each component (partition lengths
-    # that sum to less than the data would silently drop the rest).
-    batches = [batch.partition([len(batch.as_arrow_array())])
-               for batch in archetype.as_component_batches()]
-    rec.send_columns(entity, indexes=times, columns=batches)
+    # Through the stream's batcher: one chunk per entity and flush instead
+    # of one per call (send_columns costs Rerun ~2 ms a call, whatever its size).
+    rec.set_time('sim_time', duration=0)
+    rec.set_time('revision', sequence=revision)
+    rec.set_time(WALL_TIMELINE, timestamp=time.time())
+    try:
+        rec.log(entity, archetype)
+    finally:
+        rec.reset_time()
 
 
 def scalars(rr, values):

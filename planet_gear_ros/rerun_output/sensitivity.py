@@ -21,11 +21,11 @@ timeline, like the spectrum of :mod:`.layout`)
     as 0; the table says which.
 ``sensitivity/map``, ``sensitivity/map/cells``, ``sensitivity/map/labels``
     What the view shows: a ``Transform3D`` scaling (column, row) into a
-    fixed scene, an RGB ``Image`` of one pixel per cell (blue lowers f,
-    grey 0 or NaN, yellow raises f; full colour at ±max |value|), the row
-    labels ``5: 1779.4 Hz`` and the column numbers of ``sensitivity/table``.
-``sensitivity/key``, ``sensitivity/key/bar``, ``sensitivity/key_labels``
-    The colour key beside it: a gradient from -max to +max with its values.
+    fixed scene; an RGBA ``Image`` of one pixel per cell (blue lowers f,
+    grey 0 or NaN, yellow raises f; full colour at ±max |value|), then a
+    transparent column and the colour key (+max at the top to -max, one
+    pixel per row); the row labels ``5: 1779.4 Hz``, the column numbers of
+    ``sensitivity/table`` and the key's values.
 ``sensitivity/table``
     Markdown ``TextDocument``: the column order (index, parameter, unit,
     value, inactive or not), then the table of normalised values (4
@@ -40,15 +40,13 @@ from planet_gear_ros.rerun_output.columns import one_row
 
 HEATMAP = 'sensitivity/heatmap'
 MAP = 'sensitivity/map'
-KEY = 'sensitivity/key'
 TABLE = 'sensitivity/table'
 VIEW_NAME = ('Sensitivities (p/f) df/dp / 1 (% per %): modes (rows) x parameters '
              '(columns, see the table)')
 #: Scene of the map: the cells fill WIDTH x HEIGHT, the key sits right of them.
 WIDTH, HEIGHT = 8.0, 8.0
-BOUNDS = ([-2.4, WIDTH + 2.6], [-1.1, HEIGHT + 0.6])
+BOUNDS = ([-2.4, WIDTH + 1.8], [-1.1, HEIGHT + 0.4])
 LOWERS, ZERO, RAISES = (40, 90, 200), (225, 225, 225), (235, 175, 0)
-KEY_STEPS = 65
 TEXT_COLOR = (70, 70, 70)
 
 
@@ -77,31 +75,31 @@ def colours(values, top):
 
 
 def _log_map(rr, stream, revision_number, table, top):
+    """Log the view's heat map: cells, a gap and the key in one RGBA image, one label set."""
     values = np.asarray(table.normalised, dtype=np.float64)
     modes, columns = values.shape
-    sx, sy = WIDTH / columns, HEIGHT / modes
+    # Few entities: each row costs Rerun some milliseconds, whatever its size.
+    image = np.zeros((modes, columns + 2, 4), dtype=np.uint8)
+    image[:, :columns, :3] = colours(values, top)
+    image[:, -1, :3] = colours(np.linspace(top, -top, modes)[:, None], top)[:, 0]
+    image[:, :columns, 3] = image[:, -1, 3] = 255
+    sx, sy = WIDTH / (columns + 2), HEIGHT / modes
     one_row(rr, stream, MAP, revision_number, rr.Transform3D(scale=[sx, sy, 1.0]))
-    one_row(rr, stream, f'{MAP}/cells', revision_number, rr.Image(colours(values, top)))
+    one_row(rr, stream, f'{MAP}/cells', revision_number, rr.Image(image))
     # Labels in cell units; Rerun centres a label below its point.
-    positions = [(-1.1 / sx, i + 0.3) for i in range(modes)]
-    texts = [f'{i + 1}: {f:.1f} Hz' for i, f in enumerate(table.frequencies_hz)]
-    positions += [(j + 0.5, -0.45 / sy) for j in range(columns)]
-    texts += [str(j) for j in range(columns)]
-    positions += [(columns / 2, -0.9 / sy), (-1.1 / sx, -0.45 / sy)]
-    texts += ['parameter (column of the table below)', 'mode: f']
+    labels = [((-1.1 / sx, i + 0.3), f'{i + 1}: {f:.1f} Hz')
+              for i, f in enumerate(table.frequencies_hz)]
+    labels += [((j + 0.5, -0.45 / sy), str(j)) for j in range(columns)]
+    labels += [((columns / 2, -0.9 / sy), 'parameter (column of the table below)'),
+               ((-1.1 / sx, -0.45 / sy), 'mode: f'),
+               ((columns + 1.5, -0.45 / sy), '(p/f) df/dp'),
+               ((columns + 2 + 1.0 / sx, 0.3), f'+{top:.3g} raises f'),
+               ((columns + 2 + 0.3 / sx, modes / 2 - 0.2), '0'),
+               ((columns + 2 + 1.0 / sx, modes - 0.7), f'-{top:.3g} lowers f')]
+    positions, texts = zip(*labels)
     one_row(rr, stream, f'{MAP}/labels', revision_number,
             rr.Points2D(positions, labels=texts, colors=[TEXT_COLOR],
                         radii=[rr.Radius.ui_points(0.1)], show_labels=True))
-    steps = np.linspace(top, -top, KEY_STEPS)
-    one_row(rr, stream, KEY, revision_number,
-            rr.Transform3D(translation=[WIDTH + 0.5, 0.0, 0.0],
-                           scale=[0.4, HEIGHT / KEY_STEPS, 1.0]))
-    one_row(rr, stream, f'{KEY}/bar', revision_number, rr.Image(colours(steps[:, None], top)))
-    one_row(rr, stream, f'{KEY}_labels', revision_number, rr.Points2D(
-        [(WIDTH + 1.6, 0.15), (WIDTH + 1.6, HEIGHT / 2 - 0.1), (WIDTH + 1.6, HEIGHT - 0.35),
-         (WIDTH + 0.7, HEIGHT + 0.2)],
-        labels=[f'+{top:.3g} raises f', '0', f'-{top:.3g} lowers f', '(p/f) df/dp'],
-        colors=[TEXT_COLOR], radii=[rr.Radius.ui_points(0.1)], show_labels=True))
 
 
 def _cell(value):
