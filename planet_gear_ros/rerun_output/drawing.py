@@ -152,8 +152,8 @@ class Drawing:
         central bodies (a tick outside the ring, for the ring); the carrier
         is its circle and an arm to every planet. The circle has the body's
         colour, the mark its darker shade. The label (``(position, text)``
-        in body coordinates, or None) numbers the planets 1..N, next to
-        their centre towards the sun.
+        in body coordinates, or None) numbers the planets 1..N, beside their
+        centre, off the radial line of the mark and the carrier's arm.
         """
         angles = np.linspace(0.0, 2 * np.pi, CIRCLE_POINTS)
         circle = np.stack([np.cos(angles), np.sin(angles)], axis=1)
@@ -168,10 +168,10 @@ class Drawing:
             elif body.kind == 'planet':
                 outward = centre / max(np.linalg.norm(centre), 1e-300)
                 outline.append(np.stack([np.zeros(2), body.radius * outward]))
-                # Between the centre and the sun, turned 45° off the line to the
-                # centre, where the carrier's arm (Lin & Parker) runs.
-                aside = np.array([outward[1], -outward[0]]) - outward
-                label = (0.32 * body.radius * aside, body.name.split()[-1])
+                # Beside the centre, across the radial line on which the
+                # rotation mark and the carrier's arm (Lin & Parker) run.
+                aside = np.array([outward[1], -outward[0]])
+                label = (0.45 * body.radius * aside, body.name.split()[-1])
             elif body.kind == 'carrier':
                 outline += [np.stack([np.zeros(2), arm]) for arm in planets]
             else:
