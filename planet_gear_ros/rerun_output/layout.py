@@ -9,10 +9,12 @@ Application id ``planet_gear_ros``. Every temporal row carries two
 timelines: ``sim_time`` (a duration, exact integer nanoseconds of simulated
 time, 0 at the start of each response) and ``revision`` (a sequence, the
 revision number passed to :meth:`RerunOutput.submit`; 0 for
-:func:`record_file`). Per-revision data is logged at ``sim_time`` 0 of its
-revision, so one recording keeps every parameter change apart: select a
-revision on the ``revision`` timeline. On ``sim_time`` the responses of all
-revisions in a recording overlap (each starts at 0).
+:func:`record_file`). Per-revision data (the header) is logged at
+``sim_time`` 0 of its revision and at the ``wall_time`` it was logged
+(:func:`.columns.one_row`), so it shows on every timeline of the recording,
+and one recording keeps every parameter change apart: select a revision on
+the ``revision`` timeline. On ``sim_time`` the responses of all revisions
+in a recording overlap (each starts at 0).
 
 ``spectrum``
     ``BarChart`` of the natural frequencies in Hz (the data, one row per

@@ -3,18 +3,21 @@
 """
 The default blueprint of the node's recordings and of ``record``: three tabs.
 
-* **Vibration** (timeline ``sim_time``): the spectrum chart with the tables
-  in tabs, the gearbox drawing (fixed scale) and the modal coordinates,
-  translations and rotations, each plot with its unit in its name;
-* **Operation**: the Campbell diagram (timeline ``input_speed_rpm``) and the
-  live input speed and separation margin (timeline ``wall_time``), with the
-  table of critical speeds;
-* **Sensitivities & fit**: the spectrum chart beside the heat map of
-  (p/f) df/dp (one row per mode) and its columns; then the node's last
-  fit to measured frequencies and its residuals.
+* **Vibration** (response over ``sim_time``): the spectrum chart with the
+  tables in tabs, the gearbox drawing (fixed scale, in the carrier's frame)
+  and the modal coordinates, translations and rotations, each plot with its
+  unit in its name;
+* **Operation**: the Campbell diagram (2-D geometry, axes in rpm and Hz)
+  and the live input speed and separation margin (over ``wall_time``), with
+  the table of critical speeds;
+* **Sensitivities & fit**: the spectrum chart beside the labelled heat map
+  of (p/f) df/dp (one row per mode, a colour key) and its columns; then
+  the node's last fit to measured frequencies and its residuals.
 
-Rerun 0.41 plots a time series over the time panel's timeline only, so
-each plot says which timeline it needs in its name. The time panel opens
+The header of a revision (chart, tables, drawing, diagram, heat map) shows
+on every timeline. Rerun 0.41 plots a time series over the time panel's
+timeline only, so the plots over ``wall_time`` say in their names that it
+must be selected. The time panel opens
 on ``sim_time``, collapsed and paused at the start of the response, where
 the motion is largest, and plays in a loop at PLAYBACK_SPEED (1 ms of
 simulated time per second: an 856 Hz mode swings about once a second).
