@@ -132,7 +132,7 @@ def test_heat_map_has_row_labels_column_numbers_and_a_colour_key(tmp_path):
     top = np.nanmax(np.abs(table.normalised))
     image = np.asarray(cells, dtype=np.uint8).reshape(modes, columns + 2, 4)
     np.testing.assert_array_equal(image[:, :columns, :3], colours(table.normalised, top))
-    assert np.all(image[:, columns, 3] == 0)          # a transparent gap, then the key
+    assert np.all(image[:, columns] == 255)            # a white gap, then the key
     np.testing.assert_array_equal(image[[0, -1], -1, :3], [(235, 175, 0), (40, 90, 200)])
     # The largest value in full colour, its sign in the hue (yellow up, blue down).
     i, j = np.unravel_index(np.nanargmax(np.abs(table.normalised)), table.normalised.shape)

@@ -23,7 +23,7 @@ timeline, like the spectrum of :mod:`.layout`)
     What the view shows: a ``Transform3D`` scaling (column, row) into a
     fixed scene; an RGBA ``Image`` of one pixel per cell (blue lowers f,
     grey 0 or NaN, yellow raises f; full colour at ±max |value|), then a
-    transparent column and the colour key (+max at the top to -max, one
+    white column and the colour key (+max at the top to -max, one
     pixel per row); the row labels ``5: 1779.4 Hz``, the column numbers of
     ``sensitivity/table`` and the key's values.
 ``sensitivity/table``
@@ -82,7 +82,9 @@ def _log_map(rr, stream, revision_number, table, top):
     image = np.zeros((modes, columns + 2, 4), dtype=np.uint8)
     image[:, :columns, :3] = colours(values, top)
     image[:, -1, :3] = colours(np.linspace(top, -top, modes)[:, None], top)[:, 0]
-    image[:, :columns, 3] = image[:, -1, 3] = 255
+    # The gap white: the viewer draws a transparent pixel black.
+    image[:, columns, :3] = 255
+    image[..., 3] = 255
     sx, sy = WIDTH / (columns + 2), HEIGHT / modes
     one_row(rr, stream, MAP, revision_number, rr.Transform3D(scale=[sx, sy, 1.0]))
     one_row(rr, stream, f'{MAP}/cells', revision_number, rr.Image(image))
