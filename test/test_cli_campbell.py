@@ -13,7 +13,7 @@ from planet_gear_ros.core import modal_analysis, Parameters
 from planet_gear_ros.core.operation.campbell import analyse, SpeedSpectra
 from planet_gear_ros.core.revision import compute_revision
 import pytest
-from rrd_reader import entity_paths, read_rows, read_scalars, read_static
+from rrd_reader import entity_paths, read_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 RERUN = str(Path(sys.executable).with_name('rerun'))
@@ -107,30 +107,36 @@ def test_cli_campbell_out_holds_the_diagram(tmp_path, revision):
     assert run.returncode == 0, run.stderr
     assert subprocess.run([RERUN, 'rrd', 'verify', str(path)], capture_output=True,
                           timeout=60).returncode == 0
-    assert {'/campbell/modes', '/campbell/harmonics', '/campbell/critical/excited',
-            '/campbell/critical/suppressed', '/campbell/table'} <= entity_paths(path)
+    assert {'/campbell/chart/modes', '/campbell/chart/harmonics',
+            '/campbell/chart/critical/excited', '/campbell/chart/critical/suppressed',
+            '/campbell/table'} <= entity_paths(path)
     campbell = revision.operation.campbell
-    rpm, modes = read_scalars(path, 'campbell/modes', timeline='input_speed_rpm')
-    np.testing.assert_array_equal(rpm, np.round(np.linspace(0, 6000, 50)))
-    # Every vibrating mode, the rigid one (0 Hz) left out.
-    np.testing.assert_array_equal(modes, campbell.frequencies_hz[:, 1:])
-    names = read_static(path, 'campbell/modes', 'SeriesLines:names')
-    assert names[2] == 'mode 04: 1225.3 Hz (rotational)' and len(names) == 15
-    _, lines = read_scalars(path, 'campbell/harmonics', timeline='input_speed_rpm')
-    np.testing.assert_allclose(lines, C * TWO_PI / 60 * rpm[:, None] * [1, 2, 3], rtol=1e-12)
-    for kind, suppressed in (('excited', False), ('suppressed', True)):
-        rows = read_rows(path, f'campbell/critical/{kind}', 'Scalars:scalars',
-                         timeline='input_speed_rpm')
-        records = [r for r in revision.operation.critical_speeds if r.suppressed == suppressed]
-        assert [t for t, _ in rows] == [round(r.speed * 60 / TWO_PI) for r in records]
-        assert [v[0] for _, v in rows] == [r.frequency_hz for r in records]
-    markers = [read_static(path, f'campbell/critical/{kind}', 'SeriesPoints:markers')
-               for kind in ('excited', 'suppressed')]
-    colors = [read_static(path, f'campbell/critical/{kind}', 'SeriesPoints:colors')
-              for kind in ('excited', 'suppressed')]
-    assert markers[0] != markers[1] and colors[0] != colors[1]
-    (_, text), = read_rows(path, 'campbell/table', 'TextDocument:text',
-                           timeline='input_speed_rpm')
+
+    def row(entity, column):
+        ((_, value),) = read_rows(path, f'campbell/chart/{entity}', column, 'revision')
+        return value
+    # Drawn in (rpm, -Hz): every vibrating mode (the rigid one, 0 Hz, left out) over
+    # the speed grid; coinciding modes share a line, drawn once per class.
+    strips, names = row('modes', 'LineStrips2D:strips'), row('modes', 'LineStrips2D:labels')
+    rpm = np.linspace(0, 6000, 50)
+    for strip in strips:
+        np.testing.assert_allclose([p[0] for p in strip], rpm, rtol=1e-6)
+    drawn = np.unique([-strip[0][1] for strip in strips])       # float32 positions
+    np.testing.assert_allclose(drawn, np.unique(np.round(campbell.frequencies_hz[0, 1:], 6)),
+                               rtol=1e-6)
+    assert 'mode 04: 1225.3 Hz (rotational)' in names
+    lines = row('harmonics', 'LineStrips2D:strips')
+    for k, line in zip((1, 2, 3), lines):
+        (x0, y0), (x1, y1) = line
+        assert (x0, y0) == (0.0, 0.0)
+        assert -y1 == pytest.approx(C * TWO_PI / 60 * x1 * k, rel=1e-6)
+    excited = row('critical/excited', 'Points2D:positions')
+    records = [r for r in revision.operation.critical_speeds if not r.suppressed]
+    np.testing.assert_allclose(excited, [(r.speed * 60 / TWO_PI, -r.frequency_hz)
+                                         for r in records], rtol=1e-6)
+    suppressed = [r for r in revision.operation.critical_speeds if r.suppressed]
+    assert len(row('critical/suppressed', 'LineStrips2D:strips')) == 2 * len(suppressed)
+    (_, text), = read_rows(path, 'campbell/table', 'TextDocument:text', timeline='revision')
     assert '| 308.63 | 2947 | 3 | 13 | rotational | 0 | 2947.24 | EXCITED |' in text[0]
 
 
@@ -147,7 +153,11 @@ def test_speed_dependent_diagram_names_the_modes_at_rest(tmp_path):
     operation = analyse(p, None, solver=solver)
     path = tmp_path / 'spinning.rrd'
     record_campbell(operation, path)
-    _, modes = read_scalars(path, 'campbell/modes', timeline='input_speed_rpm')
-    np.testing.assert_array_equal(modes, operation.campbell.frequencies_hz)
-    assert read_static(path, 'campbell/modes', 'SeriesLines:names') == [
-        'mode 01 (translational at rest)', 'mode 02 (translational at rest)']
+    ((_, strips),) = read_rows(path, 'campbell/chart/modes', 'LineStrips2D:strips', 'revision')
+    ((_, names),) = read_rows(path, 'campbell/chart/modes', 'LineStrips2D:labels', 'revision')
+    for j, strip in enumerate(strips):
+        np.testing.assert_allclose([-p[1] for p in strip],
+                                   operation.campbell.frequencies_hz[:, j], rtol=1e-6)
+    f = operation.campbell.frequencies_hz
+    assert names == [f'mode {j + 1:02d}: {f[0, j]:.1f} Hz at rest, {f[-1, j]:.1f} Hz at top '
+                     'speed (translational)' for j in range(2)]
