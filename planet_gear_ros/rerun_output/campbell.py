@@ -84,11 +84,6 @@ def blueprint():
         collapse_panels=True)
 
 
-def plotted_rpm(speeds_rad_s):
-    """Return the abscissa of speeds in rad/s: whole rpm (int64)."""
-    return np.round(np.asarray(speeds_rad_s, dtype=float) * RPM_PER_RAD_S).astype(np.int64)
-
-
 def _span(modes):
     first, last = modes[0] + 1, modes[-1] + 1
     return f'{first}' if first == last else f'{first}-{last}'
