@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-rclpy's own floor for benchmark 9 (not a benchmark itself): a subscriber that does nothing.
+rclpy's own floor for benchmark 12 (not a benchmark itself): a subscriber that does nothing.
 
 ``python bare_subscriber.py COUNT_FILE`` subscribes ``input_speed``
 (std_msgs/Float64) with the QoS of modal_node's speed subscription and an

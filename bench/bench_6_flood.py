@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Benchmark 7: a peer floods the node with parameter changes, recording on.
+Benchmark 6: a peer floods the node with parameter changes, recording on.
 
 test/flood.py for 60 s (``--quick``: 15 s): four client processes share a
 target of 1 000 requests/s; each sends its next ``set_parameters`` as soon

@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Run the benchmarks: every ``bench/bench_*.py`` module, in name order.
+Run the benchmarks: every ``bench/bench_<number>_*.py`` module, in number order.
 
 Each module exposes ``main(results_dir) -> dict`` (optionally with a
 ``quick`` keyword). Its dict is written to ``bench/results/<name>.json``
@@ -105,8 +105,13 @@ def _machine():
 
 
 def discover():
-    """Return the benchmark module names (``bench_*.py`` beside this file), sorted."""
-    return sorted(path.stem for path in HERE.glob('bench_*.py'))
+    """Return the benchmark module names (``bench_*.py`` beside this file), by number."""
+    return sorted((path.stem for path in HERE.glob('bench_*.py')), key=_number)
+
+
+def _number(module):
+    """Return the number of ``bench_12_speed`` (12) for ordering."""
+    return int(short_name(module).partition('_')[0])
 
 
 def short_name(module):

@@ -3,7 +3,7 @@
 """
 Synthetic calibration cases: random gearboxes, noisy "measured" frequencies.
 
-Shared by the coverage test (a few dozen cases) and ``bench/bench_9_fit.py``
+Shared by the coverage test (a few dozen cases) and ``bench/bench_11_fit.py``
 (the 200 cases of the issue and the timing).
 """
 

@@ -15,7 +15,7 @@ counted. Afterwards: every request answered, every accepted one published,
 the last message the spectrum of the node's final parameters, and the
 recording finalised with that newest revision in it.
 
-Used by test/test_node_flood.py (short) and bench/bench_7_flood.py (60 s).
+Used by test/test_node_flood.py (short) and bench/bench_6_flood.py (60 s).
 """
 
 import argparse

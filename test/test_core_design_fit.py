@@ -40,7 +40,7 @@ def test_table_1_from_the_printed_masses_finds_the_corrected_defaults():
 
 def test_synthetic_truths_lie_within_two_standard_errors():
     """
-    Random gearboxes, three freed parameters, 0.5 % noise (60 cases; 200 in bench/bench_9_fit.py).
+    Random gearboxes, three freed parameters, 0.5 % noise (60 cases; 200 in bench/bench_11_fit.py).
 
     With the known noise, ±2 standard errors cover a linear model's truth
     with probability 0.954, as does the 95 % interval (Student's t); ±2
@@ -54,7 +54,7 @@ def test_synthetic_truths_lie_within_two_standard_errors():
         truth, names, start, measured = design_cases.case(rng, Parameters())
         result = fit.fit(start, measured, names)
         # A wrong pairing (local minimum) leaves residuals far above the noise;
-        # the screening makes that rare (bench/bench_9_fit.py).
+        # the screening makes that rare (bench/bench_11_fit.py).
         local += result.rms_relative_residual > 0.01
         results.append(result)
         truths.append(truth)

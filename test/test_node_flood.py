@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-A short flood of parameter changes, recording sink on (bench 7 floods 60 s).
+A short flood of parameter changes, recording sink on (bench 6 floods 60 s).
 
 Three client processes send requests back to back (test/flood.py), after
 warm-up changes that the recording already holds: what the node's first
@@ -20,7 +20,7 @@ from flood import REFUSED_EVERY, run_flood  # noqa: I100
 REQUESTS = int(os.environ.get('PLANET_GEAR_FLOOD_REQUESTS', '150'))
 CLIENTS = 3
 # Memory may grow with what the open recording holds (rerun keeps ~40-150 kB
-# per logged revision until the file is finalised; bench 7 measured ~150 kB),
+# per logged revision until the file is finalised; bench 6 measured ~150 kB),
 # not with the requests: plus a fixed allowance for the waiting revisions
 # (PENDING_LIMIT 16 x < 0.1 MB) and the DDS histories of parameter events
 # and /rosout (depth 1000 each, ~2 kB per sample).

@@ -21,7 +21,7 @@ screened at SCREEN_POINTS Halton points in the box start · [1/span, span]
 and further local fits start from the REFINE best of them, except from a
 point that pairs the measured values with the same modes as the first fit's
 solution (the same pairing, so the same smooth problem); the lowest minimum
-wins. In 200 synthetic cases (bench/bench_9_fit.py) this leaves no fit in a wrong
+wins. In 200 synthetic cases (bench/bench_11_fit.py) this leaves no fit in a wrong
 pairing (3 with only the best point, 22 without screening).
 
 Positive parameters are fitted in x = log p (a factor is what is unknown; p

@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Benchmark 9 (design_sweep): ``python -m planet_gear_ros sweep`` — designs per second and memory.
+Benchmark 10 (design_sweep): ``python -m planet_gear_ros sweep`` — designs per second and memory.
 
 A grid of pin_stiffness (log) × planet_mass (lin), 10⁶ designs (10⁵ with
 ``--quick``), N = 4 (16 modes), solved by ``core.design.sweep.run`` in

@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Benchmark 9: the node under a 1 kHz speed stream, and the latency of a level change.
+Benchmark 12: the node under a 1 kHz speed stream, and the latency of a level change.
 
 Processes: modal_node (the installed launcher, default parameters, no Rerun
 sink), a bare subscriber (``bare_subscriber.py``: the same topic and QoS, a
@@ -18,8 +18,10 @@ process, which publishes ``input_speed``.
   subscriber cannot take.
 * **Latency of a level change.** Without the stream (and with the bare
   subscriber stopped): the speed alternates
-  between an OK and an ERROR speed of the worked example (3 300 and
-  3 000 rpm); for each change, the time from publishing the speed to
+  between an ERROR and an OK speed of the node's parameters, chosen from
+  its own margins (:func:`level_speeds`: the worst-margin speed, and an OK
+  speed that clears the warning threshold by more than the hysteresis);
+  for each change, the time from publishing the speed to
   receiving the /diagnostics status with the new level (target p50 ≤ 5 ms).
   A change whose answer does not come within 0.5 s is resent and counted
   as lost.
@@ -94,10 +96,32 @@ def _cpu_phase(probe, processes, quick):
     return index, wall, {name: 100.0 * (after[name] - before[name]) / wall for name in handles}
 
 
+def level_speeds(config):
+    """
+    Return ``{ERROR: speed, OK: speed}`` (rad/s) for the node's parameters in ``config``.
+
+    The OK speed is read with an ERROR before it, so that the hysteresis
+    band (``margin_hysteresis_percent``) cannot keep the status at ERROR.
+    """
+    from planet_gear_ros.core.operation.resonance import ERROR, OK
+    from planet_gear_ros.core.parameters import Parameters
+    from planet_gear_ros.core.params_file import load_ros_yaml
+    from planet_gear_ros.core.revision import compute_revision
+    parameters = Parameters.from_mapping(load_ros_yaml(str(config), '/modal_node'))
+    margins = compute_revision(parameters).operation.margins
+    speeds = np.linspace(0.05, 1.0, 400) * parameters.max_input_speed
+    levels = [margins.margin(s) for s in speeds]
+    worst = min(levels, key=lambda m: m.margin_percent)
+    assert worst.level == ERROR, f'no ERROR speed in [0, {parameters.max_input_speed}] rad/s'
+    ok = [s for s in speeds if margins.margin(s, previous=ERROR).level == OK]
+    assert ok, 'no speed clears the warning threshold and its hysteresis'
+    return {ERROR: float(worst.speed), OK: float(min(ok, key=lambda s: abs(s - worst.speed)))}
+
+
 def _latency_phase(probe, changes):
     import rclpy
-    from ros_harness import DISCOVERY_TIMEOUT_S
-    speeds = {2: 3000.0 * RPM, 0: 3300.0 * RPM}   # ERROR, OK
+    from ros_harness import CONFIG, DISCOVERY_TIMEOUT_S
+    speeds = level_speeds(CONFIG)
     latencies, lost = [], 0
     # Start from OK so that the first change is a real one.
     probe.status_after(lambda: probe.send_speed(speeds[0]), lambda s: s.level == b'\x00',

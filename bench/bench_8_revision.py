@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Benchmark 7: one full revision at the default settings, parameters to results.
+Benchmark 8: one full revision at the default settings, parameters to results.
 
 ``compute_revision(Parameters())`` is what the node computes per accepted
 request: the spectrum with modes (``modal_analysis``), the operation

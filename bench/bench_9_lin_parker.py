@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Benchmark 8: the Lin & Parker model (N = 4), at rest, in a sweep and at speed.
+Benchmark 9: the Lin & Parker model (N = 4), at rest, in a sweep and at speed.
 
 Three parts, each against the obvious implementation in the same run:
 
@@ -149,7 +149,7 @@ def _at_speed(quick):
 
 def main(results_dir, quick=False):
     """
-    Run benchmark 8 and return its results.
+    Run benchmark 9 and return its results.
 
     Parameters
     ----------

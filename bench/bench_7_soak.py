@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Benchmark 6: the soak test at its full count, 5 000 parameter changes.
+Benchmark 7: the soak test at its full count, 5 000 parameter changes.
 
 Runs ``test/test_node_robustness.py``'s soak test (``make test`` runs it
 with a reduced count) with PLANET_GEAR_SOAK_CHANGES=5000: resident memory

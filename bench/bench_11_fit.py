@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Benchmark 9 (fit): calibration to measured frequencies, its time and its coverage.
+Benchmark 11 (fit): calibration to measured frequencies, its time and its coverage.
 
 * Time of one fit of three parameters (planet_mass, ring_inertia,
   pin_stiffness) of the 16-DOF model to Table 1 from the printed m2 = 42 kg,
