@@ -58,8 +58,8 @@ class Revision:
         Warnings about the response: a sample rate that aliases excited
         modes (also without a sink, where the rate was set), a clamped
         automatic length.
-    operation : Operation
-        The gearbox in operation
+    operation : Operation or None
+        None until :func:`complete_revision`. The gearbox in operation
         (:class:`~planet_gear_ros.core.operation.campbell.Operation`):
         ``critical_speeds``, ``margins`` (live margins per speed sample),
         ``campbell`` (Campbell data), ``gearing`` and ``phasing``.
@@ -69,8 +69,8 @@ class Revision:
         modes, frequencies |Im λ| / 2π) for a formulation with a speed
         parameter set to a speed other than 0; None otherwise (at rest the
         spectrum is ``spectrum``).
-    sensitivities : Sensitivities
-        ∂f/∂p of every mode of ``spectrum`` (at rest) for every continuous
+    sensitivities : Sensitivities or None
+        None until :func:`complete_revision`. ∂f/∂p of every mode of ``spectrum`` (at rest) for every continuous
         gearbox parameter of the formulation but its speed parameters
         (:class:`~planet_gear_ros.core.design.sensitivity.Sensitivities`).
 
@@ -118,7 +118,7 @@ def needs_revision(groups):
 
 def compute_revision(parameters, number=0, previous=None):
     """
-    Compute the revision of ``parameters``.
+    Compute the revision of ``parameters``: :func:`solve_revision`, then :func:`complete_revision`.
 
     Parameters
     ----------
@@ -127,9 +127,9 @@ def compute_revision(parameters, number=0, previous=None):
     number : int
         Its revision number.
     previous : Revision, optional
-        The current revision: its spectrum is reused when no parameter of a
-        solving group changed, its operation analysis when none of
-        :data:`OPERATION_GROUPS` changed.
+        The current (complete) revision: its spectrum is reused when no
+        parameter of a solving group changed, its operation analysis when
+        none of :data:`OPERATION_GROUPS` changed.
 
     Returns
     -------
@@ -143,26 +143,61 @@ def compute_revision(parameters, number=0, previous=None):
         is half computed.
 
     """
+    return complete_revision(solve_revision(parameters, number, previous), previous)
+
+
+def solve_revision(parameters, number=0, previous=None):
+    """
+    Return the part of a revision that can refuse ``parameters``, and the spectrum.
+
+    The spectrum (and the one at the carrier speed), the response plan and
+    the warnings; ``operation`` and ``sensitivities`` are None until
+    :func:`complete_revision`, which cannot refuse: a node answers and
+    publishes the frequencies after this part alone. ``previous`` (complete
+    or not) lends its spectrum as in :func:`compute_revision`.
+
+    Raises
+    ------
+    ParameterError, UnstableError
+        As :func:`compute_revision`.
+
+    """
     changed = (None if previous is None
                else changed_groups(previous.parameters, parameters))
     if changed is not None and not changed & SOLVING_GROUPS:
         spectrum, at_speed = previous.spectrum, previous.at_speed
-        table = previous.sensitivities
     else:
         spectrum = modal_analysis(parameters)
         at_speed = (spectrum_at_speed(parameters) if carrier_speed(parameters) != 0.0
                     else None)
-        table = sensitivities(parameters, spectrum=spectrum)
-    if changed is not None and not changed & OPERATION_GROUPS:
-        operation = previous.operation
-    else:
-        operation = analyse(parameters, spectrum)
     plan = check_response(parameters, spectrum)
     warnings = tuple(parameters.formulation.warnings(parameters)) + tuple(
         parameter_warnings(parameters))
     return Revision(number, parameters, spectrum, plan, warnings,
-                    response_notes(parameters, spectrum, plan), operation, at_speed=at_speed,
-                    sensitivities=table)
+                    response_notes(parameters, spectrum, plan), None, at_speed=at_speed)
+
+
+def complete_revision(revision, previous=None):
+    """
+    Return ``revision`` (from :func:`solve_revision`) with its operation analysis and ∂f/∂p.
+
+    ``previous``, a complete revision, lends its sensitivities where the
+    spectrum is the same object and its operation analysis where no
+    parameter of :data:`OPERATION_GROUPS` changed since it.
+    """
+    if revision.operation is not None and revision.sensitivities is not None:
+        return revision
+    p, spectrum = revision.parameters, revision.spectrum
+    complete = previous is not None and previous.operation is not None
+    if complete and previous.spectrum is spectrum:
+        table = previous.sensitivities
+    else:
+        table = sensitivities(p, spectrum=spectrum)
+    if complete and not changed_groups(previous.parameters, p) & OPERATION_GROUPS:
+        operation = previous.operation
+    else:
+        operation = analyse(p, spectrum)
+    return dataclasses.replace(revision, operation=operation, sensitivities=table)
 
 
 def response_notes(parameters, spectrum, plan):

@@ -20,6 +20,17 @@ published (reliable, transient local, depth 1) on
   spectrum at rest, dimensions ``mode`` and ``parameter`` (columns: the
   read-only ``sensitivity_parameters``), once per re-solved spectrum.
 
+A request is answered after the part of its revision that can refuse it
+(:func:`~planet_gear_ros.core.revision.solve_revision`: spectrum, response
+checks); the frequencies and modes go out right after the answer, the rest
+(:func:`~planet_gear_ros.core.revision.complete_revision`: sensitivities,
+operation analysis, then ``critical_speeds``, ``frequency_sensitivities``,
+``/diagnostics``, Rerun and the revision's log line) when the executor is
+next free. A revision superseded by a newer one before that publishes its
+frequencies and modes only; the newer one publishes everything.
+``set_parameters`` requests cost one revision each
+(:mod:`~planet_gear_ros.ros.requests`).
+
 The driven member's speed (``input_speed``, ``joint_states``) is answered
 with the resonance status on ``/diagnostics``
 (:class:`~planet_gear_ros.ros.operation.OperationMonitor`); measured
@@ -40,7 +51,7 @@ from planet_gear_ros.core.parameters import (complete_coupled, is_ros_node_param
                                              Parameters, specs_of, unknown_rule)
 from planet_gear_ros.core.params_file import (load_ros_yaml, read_params_file,
                                               unmatched_file_warning)
-from planet_gear_ros.core.revision import compute_revision, needs_revision
+from planet_gear_ros.core.revision import complete_revision, needs_revision, solve_revision
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.recording_policy import RecordingPolicy
@@ -52,9 +63,13 @@ from planet_gear_ros.ros.operation import OperationMonitor
 from planet_gear_ros.ros.parameters import (descriptor, from_ros, params_files,
                                             ros_argument_values, ROS_TYPES, sources_message,
                                             to_ros)
+from planet_gear_ros.ros.requests import (answer_set_parameters, entry_count_refusal,
+                                          replace_set_parameters_service, unchanged_read_only)
+from planet_gear_ros.ros.revision_log import revision_line, superseded_line, WarningOnce
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.logging import LoggingSeverity
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray
@@ -91,7 +106,8 @@ class ModalNode(Node):
     current : Revision
         The last accepted revision, the one last published. A request that
         changes only Rerun sinks (or ROS's own parameters) updates its
-        output settings and publishes nothing.
+        output settings and publishes nothing. Its ``operation`` and
+        ``sensitivities`` are None until it is complete.
     publications : int
         Revisions published.
     published : int
@@ -111,13 +127,17 @@ class ModalNode(Node):
         except ParameterError as error:
             raise StartupError(f'{error} (from {self._files})')
         try:
-            self.current = compute_revision(parameters)
+            self.current = solve_revision(parameters)
         except (ParameterError, UnstableError) as error:
             raise StartupError(f'startup parameters from {self._files}: {error}')
         self.publications = 0
         self.published = -1
         self._request = _Request()
         self._pending = None
+        self._to_complete = None     # published, its analysis not yet done
+        self._completed = None       # the last complete revision
+        self._logged_parameters = None
+        self._warnings = WarningOnce(self.get_logger().warning)
         self.get_logger().info(sources_message(from_files, command_line))
         self._frequencies = create_output_publisher(self, Float64MultiArray, 'eigenfrequencies')
         self._modes = create_output_publisher(self, Float64MultiArray, 'mode_shapes')
@@ -132,6 +152,9 @@ class ModalNode(Node):
         # applies a request's parameters one by one, each with its own
         # post-set call; the guard condition runs once after the request.
         self._changed = self.create_guard_condition(self._publish)
+        self._completion = self.create_guard_condition(self._complete)
+        replace_set_parameters_service(
+            self, lambda request, response: answer_set_parameters(self, request, response))
         self.add_pre_set_parameters_callback(self._convert)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._accept)
@@ -202,7 +225,12 @@ class ModalNode(Node):
         """Pre-set: type every value or remember why not; add coupled changes."""
         request = self._request = _Request()
         converted, values = [], {}
-        for parameter in changes:
+        too_many = entry_count_refusal(len(changes))
+        if too_many:
+            request.refusals.append(too_many)
+            return [self._stand_in()]
+        kept = [p for p in changes if not unchanged_read_only(self, p, self._is_current)]
+        for parameter in kept:
             spec = self._specs.get(parameter.name)
             if spec is None:
                 if self.has_parameter(parameter.name):
@@ -212,8 +240,7 @@ class ModalNode(Node):
                 # list of names is an exhausted generator): a declared
                 # stand-in carries the refusal to _validate.
                 request.refusals.append(f'{parameter.name}: {unknown_rule(self.parameters.model)}')
-                spec = next(iter(self._specs.values()))
-                converted.append(to_ros(spec, getattr(self.parameters, spec.name)))
+                converted.append(self._stand_in())
                 continue
             try:
                 values[spec.name] = from_ros(spec, parameter)
@@ -226,7 +253,19 @@ class ModalNode(Node):
         if not request.refusals:
             extra, request.notes = complete_coupled(self.parameters, values)
             converted += [to_ros(self._specs[name], value) for name, value in extra.items()]
-        return converted
+        # Only unchanged read-only values: rclpy refuses an empty list.
+        return converted or [self._stand_in()]
+
+    def _stand_in(self):
+        """Return an output setting at its current value: changes nothing, publishes nothing."""
+        spec = next(s for s in self._specs.values() if not needs_revision([s.group]))
+        return to_ros(spec, getattr(self.parameters, spec.name))
+
+    def _is_current(self, name, parameter):
+        spec = self._specs.get(name)
+        if spec is None:
+            return parameter.value == self.get_parameter(name).value
+        return from_ros(spec, parameter) == getattr(self.parameters, name)
 
     def _validate(self, changes):
         """On-set: accept only values the model can use; compute the revision once."""
@@ -243,7 +282,7 @@ class ModalNode(Node):
             # Every request that names a model, response or operation
             # parameter is published, even with unchanged values.
             if needs_revision(self._specs[n].group for n in names if n in self._specs):
-                revision = compute_revision(candidate, self.published + 1, self.current)
+                revision = solve_revision(candidate, self.published + 1, self.current)
             else:
                 revision = self.current.with_outputs(candidate)
         except ParameterError as error:
@@ -277,10 +316,11 @@ class ModalNode(Node):
             # A request that changed only the sinks keeps the revision (and a
             # request that mixes sink and model changes gets a new one).
             if revision.number != self.published:
-                self._publish_revision(revision)
-            else:
+                self._publish_frequencies(revision)
+            elif revision.operation is not None:
                 # Same revision: only the sinks change, and a newly opened
-                # one gets the current revision.
+                # one gets the current revision. (Not yet complete: its
+                # completion submits it with the sinks then current.)
                 self._rerun.submit(revision.number, self._policy.for_sink(revision.parameters),
                                    revision.spectrum, reconfigure=True, plan=revision.response,
                                    operation=revision.operation,
@@ -289,28 +329,63 @@ class ModalNode(Node):
             self.get_logger().error(f'publishing revision {revision.number} failed: '
                                     f'{type(error).__name__}: {error}')
 
-    def _publish_revision(self, revision):
-        p, spectrum = revision.parameters, revision.spectrum
+    def _publish_frequencies(self, revision):
+        """Publish what the answer computed (frequencies, modes); the rest comes after."""
         # At a carrier speed other than 0 the published spectrum is the one at speed.
-        published = revision.at_speed or spectrum
-        for warning in revision.warnings + revision.response_notes:
-            self.get_logger().warning(warning)
+        published = revision.at_speed or revision.spectrum
         self._frequencies.publish(frequencies_message(published))
         self._modes.publish(modes_message(published))
+        self.publications += 1
+        self.published = revision.number
+        superseded, self._to_complete = self._to_complete, revision
+        if superseded is not None:
+            self.get_logger().info(superseded_line(superseded, self._logged_parameters,
+                                                   revision.number))
+            self._logged_parameters = superseded.parameters
+        self._warnings(revision.warnings + revision.response_notes)
+        self._completion.trigger()
+
+    def _complete(self):
+        """Complete the revision published last and publish the rest of it."""
+        revision, self._to_complete = self._to_complete, None
+        if revision is None:
+            return
+        try:
+            revision = complete_revision(revision, self._completed)
+        except Exception as error:  # noqa: B902 - an exception here would kill the node
+            self.get_logger().error(f'revision {revision.number}: operation analysis failed: '
+                                    f'{type(error).__name__}: {error}')
+            return
+        self._completed = revision
+        if self.current.number == revision.number:
+            # The current parameters: a sink-only request may have come in between.
+            self.current = revision = dataclasses.replace(
+                revision, parameters=self.current.parameters, response=self.current.response,
+                response_notes=self.current.response_notes)
+        try:
+            self._publish_analysis(revision)
+        except Exception as error:  # noqa: B902 - an exception here would kill the node
+            self.get_logger().error(f'publishing revision {revision.number} failed: '
+                                    f'{type(error).__name__}: {error}')
+
+    def _publish_analysis(self, revision):
+        p, spectrum = revision.parameters, revision.spectrum
         # A revision that kept the spectrum keeps its table: published once.
         if revision.sensitivities is not self._published_table:
             self._sensitivities.publish(sensitivities_message(revision.sensitivities))
             self._published_table = revision.sensitivities
-        self.publications += 1
-        self.published = revision.number
         self._rerun.submit(revision.number, self._policy.for_sink(p), spectrum,
                            plan=revision.response, operation=revision.operation,
                            sensitivities=revision.sensitivities)
         self._operation.publish_revision(revision)
+        logger = self.get_logger()
+        if logger.get_effective_level() <= LoggingSeverity.DEBUG:
+            logger.debug(f'revision {revision.number}: spectrum\n'
+                         f'{(revision.at_speed or spectrum).table()}')
         # Last: the line says the revision reached every output (a shutdown
         # right after it still records it).
-        self.get_logger().info(f'revision {revision.number}: spectrum of the '
-                               f'{p.planet_count}-planet gearbox\n{published.table()}')
+        logger.info(revision_line(revision, self._logged_parameters, self._operation.margin))
+        self._logged_parameters = p
 
     def destroy_node(self):
         """Destroy the node, then finalise the Rerun recordings."""

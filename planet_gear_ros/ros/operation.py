@@ -166,13 +166,19 @@ class OperationMonitor:
         node.create_subscription(Float64, 'input_speed', self._on_input_speed, SPEED_QOS)
         node.create_timer(CHECK_PERIOD_S, self._check)
 
+    @property
+    def margin(self):
+        """The :class:`Margin` of the last good speed sample (current revision), or None."""
+        return self._margin
+
     # -- per revision -------------------------------------------------------
 
     def publish_revision(self, revision):
         """Publish the critical speeds of ``revision``, log them and use its margins from now."""
         p, records = revision.parameters, revision.operation.critical_speeds
         self._critical.publish(critical_speeds_message(records))
-        self._node.get_logger().info(
+        # At DEBUG: the node's one INFO line per revision names the lowest.
+        self._node.get_logger().debug(
             f'revision {revision.number}: {len(records)} critical speeds of harmonics '
             f'1..{p.mesh_harmonics} in [0, {p.max_input_speed:g}] rad/s\n'
             f'{critical_speed_table(records)}')
