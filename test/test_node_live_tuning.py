@@ -63,11 +63,6 @@ def test_a_mixed_angle_list_is_read_and_sets_the_planet_count(node, probe):
     _assert_published(probe, 1, planet_count=3, planet_angles_deg=[90.0, 200.5, 330.0])
 
 
-def expected_schema():
-    """Return the schema of the node's model (the default one in these tests)."""
-    return Parameters().schema
-
-
 def _dump(path, state, reverse=False):
     """Write ``state`` as ``ros2 param dump`` does (all parameters), sorted or reversed."""
     values = Parameters(**state).as_dict()
@@ -101,12 +96,9 @@ def test_param_load_of_a_dump_reproduces_it_in_any_order(node, probe, tmp_path, 
         response = probe.call(probe.client.load_parameter_file(str(dump)))
         names = list(yaml.safe_load(dump.read_text())['/modal_node']['ros__parameters'])
         refused = {n: r.reason for n, r in zip(names, response.results) if not r.successful}
-        # Read-only parameters (rclpy's own, and ours of the startup group):
-        # every ros2 param load of a dump says so, and changes nothing.
-        read_only = ['start_type_description_service'] + [
-            spec.name for spec in expected_schema() if spec.group == 'startup']
-        assert refused == {name: f'Trying to set a read-only parameter: {name}.'
-                           for name in read_only}
+        # Read-only parameters (rclpy's own, and ours of the startup group)
+        # at their current values change nothing: a dump loads cleanly.
+        assert len(names) == len(response.results) and refused == {}
         expected = Parameters(**dumped)
         assert probe.get('planet_count', 'planet_angles_deg') == \
             [expected.planet_count, list(expected.planet_angles_deg)]
@@ -116,6 +108,22 @@ def test_param_load_of_a_dump_reproduces_it_in_any_order(node, probe, tmp_path, 
     assert probe.set(sun_mass=26.0)[0].successful
     probe.next_frequencies(published)
     assert len(probe.frequencies) == published + 1
+
+
+def test_param_load_refuses_only_the_read_only_values_that_differ(node, probe, tmp_path):
+    probe.wait_for_services()
+    probe.next_frequencies(0)
+    dump = _dump(tmp_path / 'dump.yaml', {'planet_mass': 3.0})
+    document = yaml.safe_load(dump.read_text())
+    values = document['/modal_node']['ros__parameters']
+    values.update(rerun_allow_remote_url=True, start_type_description_service=False)
+    dump.write_text(yaml.safe_dump(document, sort_keys=False))
+    response = probe.call(probe.client.load_parameter_file(str(dump)))
+    refused = {n: r.reason for n, r in zip(values, response.results) if not r.successful}
+    assert refused == {name: f'Trying to set a read-only parameter: {name}.'
+                       for name in ('rerun_allow_remote_url', 'start_type_description_service')}
+    assert probe.get('planet_mass', 'rerun_allow_remote_url') == [3.0, False]
+    _assert_published(probe, 1, planet_mass=3.0)
 
 
 @pytest.mark.parametrize('pairs', [

@@ -60,8 +60,8 @@ from planet_gear_ros.ros.calibration import Calibration
 from planet_gear_ros.ros.messages import (create_output_publisher, frequencies_message,
                                           modes_message, sensitivities_message)
 from planet_gear_ros.ros.operation import OperationMonitor
-from planet_gear_ros.ros.parameters import (descriptor, from_ros, params_files,
-                                            ros_argument_values, ROS_TYPES, sources_message,
+from planet_gear_ros.ros.parameters import (declare_schema, from_ros, params_files,
+                                            ros_argument_values, sources_message, StartupError,
                                             to_ros)
 from planet_gear_ros.ros.requests import (answer_set_parameters, entry_count_refusal,
                                           replace_set_parameters_service, unchanged_read_only)
@@ -71,15 +71,10 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.logging import LoggingSeverity
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from std_msgs.msg import Float64MultiArray
 
 NODE_NAME = 'modal_node'
 SHUTDOWN_POLL_S = 0.25
-
-
-class StartupError(Exception):
-    """Parameters given at startup that the node cannot run with."""
 
 
 @dataclasses.dataclass
@@ -119,7 +114,7 @@ class ModalNode(Node):
         super().__init__(NODE_NAME)
         self._files = ', '.join(files) or 'the command line'
         from_files = self._read_files(files)
-        parameters = self._declare()
+        self._specs, parameters = declare_schema(self, self._files)
         # Security: where recordings go, which viewers may be streamed to.
         self._policy = RecordingPolicy.from_parameters(parameters)
         try:
@@ -180,46 +175,6 @@ class ModalNode(Node):
                 self.get_logger().warning(warning)
             from_files.append((path, names))
         return from_files
-
-    def _declare(self):
-        # rclpy has no public view of the merged --params-file/-p overrides;
-        # they are needed to reject unknown names and to convert types.
-        overrides = getattr(self, '_parameter_overrides', None)
-        if overrides is None:
-            raise StartupError('this rclpy does not expose the parameter overrides '
-                               '(Node._parameter_overrides); cannot check them')
-        model = overrides.get('model')
-        model = (model.value if model is not None and model.type_ == Parameter.Type.STRING
-                 else Parameters().model)
-        try:
-            self._specs = specs_of(model)
-        except ParameterError as error:
-            raise StartupError(f'{error} (from {self._files})')
-        for name in overrides:
-            if name not in self._specs and not is_ros_node_parameter(name):
-                raise StartupError(f'{name}: {unknown_rule(model)} (from {self._files})')
-        values = {}
-        for spec in self._specs.values():
-            override = overrides.get(spec.name)
-            value = spec.default
-            if override is not None and override.type_ != Parameter.Type.NOT_SET:
-                try:
-                    value = from_ros(spec, override)
-                except ParameterError as error:
-                    raise StartupError(f'{error} (from {self._files})')
-            values[spec.name] = value
-            if spec.kind.endswith('_array') and not value:
-                # An empty list has no element type in rclpy: declare the type.
-                self.declare_parameter(spec.name, ROS_TYPES[spec.kind],
-                                       descriptor(spec), ignore_override=True)
-                self.set_parameters([to_ros(spec, value)])
-            else:
-                self.declare_parameter(spec.name, to_ros(spec, value).value, descriptor(spec),
-                                       ignore_override=True)
-        try:
-            return Parameters.from_mapping(values)
-        except ParameterError as error:
-            raise StartupError(f'{error} (from {self._files})')
 
     def _convert(self, changes):
         """Pre-set: type every value or remember why not; add coupled changes."""

@@ -2,13 +2,19 @@
 # SPDX-License-Identifier: Apache-2.0
 """Schema entries as ROS parameters: descriptors, values and command-line arguments."""
 
-from planet_gear_ros.core.schema import coerce
+from planet_gear_ros.core.parameters import (is_ros_node_parameter, Parameters, specs_of,
+                                             unknown_rule)
+from planet_gear_ros.core.schema import coerce, ParameterError
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.parameter import Parameter
 
 ROS_TYPES = {'int': Parameter.Type.INTEGER, 'float': Parameter.Type.DOUBLE,
              'float_array': Parameter.Type.DOUBLE_ARRAY, 'str': Parameter.Type.STRING,
              'str_array': Parameter.Type.STRING_ARRAY, 'bool': Parameter.Type.BOOL}
+
+
+class StartupError(Exception):
+    """Parameters given at startup that the node cannot run with."""
 
 
 def descriptor(spec):
@@ -94,3 +100,51 @@ def sources_message(files, command_line):
     if not parts:
         return 'parameters: built-in defaults (no --params-file, no -p)'
     return f'parameters: built-in defaults, overridden by {", ".join(parts)}'
+
+
+def declare_schema(node, files):
+    """
+    Declare every parameter of the model's schema on ``node``; return ``(specs, Parameters)``.
+
+    The values come from the node's ``--params-file``/``-p`` overrides
+    (``files`` names them in errors); unknown names and bad values raise
+    :class:`StartupError`.
+    """
+    # rclpy has no public view of the merged --params-file/-p overrides;
+    # they are needed to reject unknown names and to convert types.
+    overrides = getattr(node, '_parameter_overrides', None)
+    if overrides is None:
+        raise StartupError('this rclpy does not expose the parameter overrides '
+                           '(Node._parameter_overrides); cannot check them')
+    model = overrides.get('model')
+    model = (model.value if model is not None and model.type_ == Parameter.Type.STRING
+             else Parameters().model)
+    try:
+        specs = specs_of(model)
+    except ParameterError as error:
+        raise StartupError(f'{error} (from {files})')
+    for name in overrides:
+        if name not in specs and not is_ros_node_parameter(name):
+            raise StartupError(f'{name}: {unknown_rule(model)} (from {files})')
+    values = {}
+    for spec in specs.values():
+        override = overrides.get(spec.name)
+        value = spec.default
+        if override is not None and override.type_ != Parameter.Type.NOT_SET:
+            try:
+                value = from_ros(spec, override)
+            except ParameterError as error:
+                raise StartupError(f'{error} (from {files})')
+        values[spec.name] = value
+        if spec.kind.endswith('_array') and not value:
+            # An empty list has no element type in rclpy: declare the type.
+            node.declare_parameter(spec.name, ROS_TYPES[spec.kind],
+                                   descriptor(spec), ignore_override=True)
+            node.set_parameters([to_ros(spec, value)])
+        else:
+            node.declare_parameter(spec.name, to_ros(spec, value).value, descriptor(spec),
+                                   ignore_override=True)
+    try:
+        return specs, Parameters.from_mapping(values)
+    except ParameterError as error:
+        raise StartupError(f'{error} (from {files})')

@@ -61,10 +61,10 @@ def unchanged_read_only(node, parameter, same_value):
 
 def replace_set_parameters_service(node, callback):
     """Replace rclpy's ``set_parameters`` service of ``node`` by one that calls ``callback``."""
-    name = f'{node.get_fully_qualified_name()}/set_parameters'
-    for service in list(node.services):
-        if service.srv_name == name:
-            node.destroy_service(service)
+    # The name as rclpy's ParameterService gives it (relative to the namespace).
+    name = f'{node.get_name()}/set_parameters'
+    (service,) = [s for s in node.services if s.srv_name == name]
+    node.destroy_service(service)
     return node.create_service(SetParameters, name, callback,
                                qos_profile=qos_profile_parameters)
 
