@@ -8,8 +8,10 @@ The node runs in its own process, started by the installed launcher as
 ``ros2 param set`` sends) 200 times on ``pin_stiffness`` and times, for
 each call, the moment from sending the request to receiving the new
 ``eigenfrequencies`` message. Discovery (until the parameter services
-answer) is reported separately. Targets (issue 6): p50 ≤ 5 ms,
-p99 ≤ 20 ms.
+answer) is reported separately. Targets (issue 20): p50 ≤ 3 ms,
+p99 ≤ 10 ms; reported beside the first version's figures (v1: 2.1 / 4.4 ms)
+and those before the frequencies went out ahead of the analysis
+(10.3 / 13.7 ms), both on the idle machine, as ratios.
 """
 
 import os
@@ -26,6 +28,9 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / 'test'))
 
 CHANGES = 200
+TARGET_MS = {'p50': 3.0, 'p99': 10.0}
+V1_MS = {'p50': 2.1, 'p99': 4.4}
+BEFORE_MS = {'p50': 10.3, 'p99': 13.7}
 
 
 def main(results_dir, quick=False):
@@ -65,15 +70,20 @@ def main(results_dir, quick=False):
         'changes': changes, 'discovery_s': discovery, 'node_exit_status': status,
         'latency_ms': {'median': float(p50), 'p90': float(p90), 'p99': float(p99),
                        'max': float(ms.max()), 'min': float(ms.min())},
-        'targets_ms': {'p50': 5.0, 'p99': 20.0},
-        'meets_targets': bool(p50 <= 5.0 and p99 <= 20.0),
+        'targets_ms': TARGET_MS,
+        'meets_targets': bool(p50 <= TARGET_MS['p50'] and p99 <= TARGET_MS['p99']),
+        'over_v1': {'p50': float(p50 / V1_MS['p50']), 'p99': float(p99 / V1_MS['p99'])},
+        'over_before': {'p50': float(p50 / BEFORE_MS['p50']),
+                        'p99': float(p99 / BEFORE_MS['p99'])},
     }
     result['table'] = '\n'.join([
         f'set_parameters -> new eigenfrequencies message, {changes} changes '
         f'(discovery {discovery:.2f} s, separately)',
-        f'  p50 {p50:7.2f} ms   (target <= 5)',
+        f'  p50 {p50:7.2f} ms   (target <= {TARGET_MS["p50"]:g}; {p50 / V1_MS["p50"]:.2f}x v1, '
+        f'{p50 / BEFORE_MS["p50"]:.2f}x before)',
         f'  p90 {p90:7.2f} ms',
-        f'  p99 {p99:7.2f} ms   (target <= 20)',
+        f'  p99 {p99:7.2f} ms   (target <= {TARGET_MS["p99"]:g}; {p99 / V1_MS["p99"]:.2f}x v1, '
+        f'{p99 / BEFORE_MS["p99"]:.2f}x before)',
         f'  max {ms.max():7.2f} ms',
     ])
     return result

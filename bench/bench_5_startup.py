@@ -1,14 +1,18 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Benchmark 5: node start to first published spectrum, cold process.
+Benchmark 5: node start to first published spectrum, cold process, against rclpy's floor.
 
-Each run starts a fresh node process through the installed launcher and
-reads the ROS log timestamp of its first ``revision 0: spectrum`` line,
-which the node writes right after publishing; the figure is that time
-minus the moment the process was started. Discovery by a subscriber is not
-included (it is benchmark 3's separate figure). Also reported: the import
-time of the node module, and that importing it does not import rerun.
+Each run starts a fresh node process through the installed launcher, at
+log level debug for the node only, and reads the ROS log timestamp of its
+``revision 0: frequencies published`` line, which the node writes right
+after publishing ``eigenfrequencies``; the figure is that time minus the
+moment the process was started. Discovery by a subscriber is not included
+(it is benchmark 3's separate figure). Interleaved with these runs, the
+floor: a fresh process of the same Python that imports rclpy, the message
+packages the node uses and numpy, then prints the time (target: the node
+≤ 1.5× the floor, medians). Also reported: the import time of the node
+module, and that importing it imports neither rerun nor scipy.
 """
 
 import os
@@ -25,19 +29,29 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / 'test'))
-STAMP = re.compile(r'\[(\d+\.\d+)\] \[modal_node\]: revision 0: spectrum')
+STAMP = re.compile(r'\[(\d+\.\d+)\] \[modal_node\]: revision 0: frequencies published')
+FLOOR = ('import rclpy, rclpy.node, rclpy.executors, numpy, std_msgs.msg, rcl_interfaces.msg, '
+         'sensor_msgs.msg, diagnostic_msgs.msg, time; print(time.time())')
+TARGET_RATIO = 1.5
 
 
 def _first_publication_s(scratch):
     from ros_harness import NodeProcess
     started = time.time()
-    process = NodeProcess(scratch)
+    process = NodeProcess(scratch, '--log-level', 'modal_node:=debug')
     try:
-        process.wait_for_output('revision 0: spectrum', timeout_s=60.0)
+        process.wait_for_output('revision 0: frequencies published', timeout_s=60.0)
         stamp = float(STAMP.search(process.output()).group(1))
     finally:
         process.stop(signal.SIGINT)
     return stamp - started
+
+
+def _floor_s():
+    started = time.time()
+    done = subprocess.run([sys.executable, '-c', FLOOR], capture_output=True, text=True,
+                          check=True)
+    return float(done.stdout) - started
 
 
 def main(results_dir, quick=False):
@@ -45,27 +59,39 @@ def main(results_dir, quick=False):
     os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(102, 200)))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     runs = 3 if quick else 9
+    starts, floors = [], []
     with tempfile.TemporaryDirectory() as scratch:
-        starts = [_first_publication_s(Path(scratch)) for _ in range(runs)]
+        for _ in range(runs):
+            floors.append(_floor_s())
+            starts.append(_first_publication_s(Path(scratch)))
     probe = subprocess.run(
         [sys.executable, '-c',
          'import sys, time; t = time.perf_counter(); import planet_gear_ros.ros.modal_node; '
-         'print(time.perf_counter() - t, "rerun" in sys.modules)'],
+         'print(time.perf_counter() - t, "rerun" in sys.modules, "scipy" in sys.modules)'],
         capture_output=True, text=True, check=True)
-    import_s, rerun_imported = probe.stdout.split()
-    seconds = np.asarray(starts)
+    import_s, rerun_imported, scipy_imported = probe.stdout.split()
+    seconds, floor = np.asarray(starts), np.asarray(floors)
+    ratio = float(np.median(seconds) / np.median(floor))
     result = {
         'runs': runs, 'start_to_first_spectrum_s': {
             'median': float(np.median(seconds)), 'min': float(seconds.min()),
             'max': float(seconds.max())},
+        'floor_s': {'median': float(np.median(floor)), 'min': float(floor.min()),
+                    'max': float(floor.max())},
+        'over_floor': ratio, 'target_over_floor': TARGET_RATIO,
+        'meets_targets': ratio <= TARGET_RATIO,
         'import_node_module_s': float(import_s),
         'rerun_imported_by_node_module': rerun_imported == 'True',
+        'scipy_imported_by_node_module': scipy_imported == 'True',
     }
     result['table'] = '\n'.join([
         f'process start -> first spectrum published, {runs} cold starts',
         f'  median {np.median(seconds) * 1e3:7.0f} ms  (min {seconds.min() * 1e3:.0f}, '
         f'max {seconds.max() * 1e3:.0f})',
+        f'  floor (fresh process importing rclpy, the messages, numpy) median '
+        f'{np.median(floor) * 1e3:.0f} ms; node / floor {ratio:.2f} (target <= {TARGET_RATIO}: '
+        f'{"met" if ratio <= TARGET_RATIO else "MISSED"})',
         f'  import planet_gear_ros.ros.modal_node: {float(import_s) * 1e3:.0f} ms, '
-        f'imports rerun: {rerun_imported}',
+        f'imports rerun: {rerun_imported}, scipy: {scipy_imported}',
     ])
     return result

@@ -66,3 +66,27 @@ def test_groups_route_what_is_recomputed():
     top = [r for r in solved.operation.critical_speeds if r.mode_number == 16]
     assert top[-1].frequency_hz == pytest.approx(solved.spectrum.frequencies_hz[-1],
                                                  rel=1e-12)
+
+
+@pytest.mark.parametrize('model', ['pust_pesek_radolfova', 'lin_parker'])
+def test_solved_then_completed_is_the_revision_and_only_the_first_part_can_refuse(model):
+    from planet_gear_ros.core.revision import complete_revision, solve_revision
+    from planet_gear_ros.core.schema import ParameterError
+    base = compute_revision(Parameters(model=model))
+    p = Parameters(model=model, planet_mass=base.parameters.planet_mass * 1.1)
+    solved = solve_revision(p, 1, base)
+    assert solved.operation is None and solved.sensitivities is None
+    complete = complete_revision(solved, base)
+    whole = compute_revision(p, 1, base)
+    np.testing.assert_array_equal(complete.spectrum.frequencies_hz, whole.spectrum.frequencies_hz)
+    np.testing.assert_array_equal(complete.sensitivities.frequency, whole.sensitivities.frequency)
+    assert complete.operation.critical_speeds == whole.operation.critical_speeds
+    # An operation change keeps the spectrum and its sensitivities, redoes the analysis.
+    faster = solve_revision(p.replace(max_input_speed=2 * p.max_input_speed), 2, complete)
+    again = complete_revision(faster, complete)
+    assert again.spectrum is complete.spectrum and again.sensitivities is complete.sensitivities
+    assert again.operation is not complete.operation
+    # A response length beyond the cap is refused by the first part.
+    with pytest.raises(ParameterError, match='response_duration_s'):
+        solve_revision(p.replace(rerun_recording_path='x.rrd', response_duration_s=3600.0,
+                                 response_sample_rate_hz=1e6), 3, complete)

@@ -16,7 +16,7 @@ import pytest
 from rclpy.parameter import Parameter
 
 from planet_gear_ros.ros.requests import MAX_REQUEST_ENTRIES
-from ros_harness import expected_frequencies  # noqa: I100
+from ros_harness import expected_frequencies, NodeProcess, Probe  # noqa: I100
 
 pytestmark = pytest.mark.usefixtures('ros')
 
@@ -86,3 +86,20 @@ def test_entries_are_answered_one_by_one_when_the_set_together_is_refused(node, 
     assert probe.get('planet_mass', 'sun_mass')[0] == 3.0
     np.testing.assert_allclose(probe.next_frequencies(1), expected_frequencies(planet_mass=3.0),
                                rtol=1e-12, atol=1e-9)
+
+
+def test_a_renamed_node_answers_set_parameters_under_its_name(tmp_path):
+    """The launch file's node_name: ``-r __node:=rig2``; the replaced service follows it."""
+    node = NodeProcess(tmp_path, '-r', '__node:=rig2', '--log-level', 'rig2:=debug')
+    probe = Probe(target='rig2')
+    try:
+        probe.wait_for_services()
+        probe.next_frequencies(0)
+        assert [r.successful for r in probe.set(planet_mass=3.0, planet_mass_typo=1.0)] == [
+            True, False]
+        np.testing.assert_allclose(probe.next_frequencies(1),
+                                   expected_frequencies(planet_mass=3.0), rtol=1e-12, atol=1e-9)
+        node.wait_for_output('revision 1: frequencies published')
+    finally:
+        probe.close()
+        node.stop()

@@ -11,18 +11,41 @@ coordinates and assembles a :class:`Model`: M, K, DOF labels), the
 from ROS or Rerun.
 """
 
-from planet_gear_ros.core.batch import Sweep, frequencies, sweep
-from planet_gear_ros.core.formulations import (CLASSES, DEFAULT_MODEL, FORMULATIONS,
-                                               Formulation, Model, formulation)
-from planet_gear_ros.core.gyroscopic import (frequencies_at_speed, spectrum_at_speed,
-                                             SpeedSpectrum, UnstableAtSpeedError)
-from planet_gear_ros.core.mistuning import mistune, Splitting
-from planet_gear_ros.core.parameters import Parameters, SCHEMA, schema_of, SPECS, specs_of
-from planet_gear_ros.core.params_file import load_ros_yaml, to_ros_yaml
-from planet_gear_ros.core.response import (Excitation, ResponseChunk, iter_response,
-                                           sampling, simulate)
-from planet_gear_ros.core.schema import ParameterError, ParameterSpec
-from planet_gear_ros.core.spectrum import Cluster, modal_analysis, solve, Spectrum, UnstableError
+import importlib
+
+# Where each public name lives. Imported on first use (PEP 562): the node's
+# startup path needs the parameters and the spectrum, not scipy's solvers
+# behind the speed-dependent models, the response or the sweeps.
+_HOMES = {
+    'batch': ('Sweep', 'frequencies', 'sweep'),
+    'formulations': ('CLASSES', 'DEFAULT_MODEL', 'FORMULATIONS', 'Formulation', 'Model',
+                     'formulation'),
+    'gyroscopic': ('frequencies_at_speed', 'spectrum_at_speed', 'SpeedSpectrum',
+                   'UnstableAtSpeedError'),
+    'mistuning': ('mistune', 'Splitting'),
+    'parameters': ('Parameters', 'SCHEMA', 'schema_of', 'SPECS', 'specs_of'),
+    'params_file': ('load_ros_yaml', 'to_ros_yaml'),
+    'response': ('Excitation', 'ResponseChunk', 'iter_response', 'sampling', 'simulate'),
+    'schema': ('ParameterError', 'ParameterSpec'),
+    'spectrum': ('Cluster', 'modal_analysis', 'solve', 'Spectrum', 'UnstableError'),
+}
+_HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
+
+
+def __getattr__(name):
+    """Import a public name's module on first use."""
+    module = _HOME_OF.get(name)
+    if module is None:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    value = getattr(importlib.import_module(f'{__name__}.{module}'), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    """Public names, imported or not."""
+    return sorted(set(globals()) | set(_HOME_OF))
+
 
 __all__ = [
     'CLASSES', 'Cluster', 'DEFAULT_MODEL', 'Excitation', 'FORMULATIONS', 'Formulation', 'Model',

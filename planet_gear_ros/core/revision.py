@@ -17,9 +17,7 @@ frequency sensitivities belong to the spectrum and are kept with it.
 
 import dataclasses
 
-from planet_gear_ros.core.design.sensitivity import sensitivities
 from planet_gear_ros.core.gyroscopic import carrier_speed, spectrum_at_speed
-from planet_gear_ros.core.operation.campbell import analyse
 from planet_gear_ros.core.operation.gearing import parameter_warnings
 from planet_gear_ros.core.response import (aliasing_warnings, check_response, excitation,
                                            sampling_note)
@@ -187,6 +185,10 @@ def complete_revision(revision, previous=None):
     """
     if revision.operation is not None and revision.sensitivities is not None:
         return revision
+    # Imported here: the analysis needs scipy (~0.4 s to import), the
+    # answer and the first spectrum do not.
+    from planet_gear_ros.core.design.sensitivity import sensitivities
+    from planet_gear_ros.core.operation.campbell import analyse
     p, spectrum = revision.parameters, revision.spectrum
     complete = previous is not None and previous.operation is not None
     if complete and previous.spectrum is spectrum:

@@ -26,7 +26,6 @@ and the search for couplings; the result is the same to rounding.
 import functools
 
 import numpy as np
-from scipy.linalg import lapack
 
 from planet_gear_ros.core.spectrum import UnstableError
 
@@ -178,6 +177,8 @@ class SpeedProblem:
         z = np.empty((n, n), complex) if modes else None
         if modes and self.rigid.shape[1]:
             z[:, :self.rigid.shape[1]] = self.rigid / self.scale[:, None]
+        # scipy.linalg costs ~0.3 s to import: only a solve at speed needs it.
+        from scipy.linalg import lapack
         unstable = []
         squared = speed * speed
         for index, (free, stiffness, centripetal, g_tilde, _, structured) in enumerate(

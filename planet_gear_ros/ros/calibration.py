@@ -24,7 +24,6 @@ finished is done again from the current one, so that a result (and what
 import json
 import threading
 
-from planet_gear_ros.core.design.fit import checked_measured, fit
 from planet_gear_ros.core.revision import changed_groups, SOLVING_GROUPS
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.spectrum import UnstableError
@@ -96,6 +95,8 @@ class Calibration:
         self.fits = 0
 
     def _on_measured(self, message):
+        # scipy.optimize (~0.3 s to import): on the first measurement, not at startup.
+        from planet_gear_ros.core.design.fit import checked_measured
         logger = self._node.get_logger()
         try:
             measured = checked_measured(message.data, MEASURED_TOPIC).tolist()
@@ -119,6 +120,7 @@ class Calibration:
         self._thread.start()
 
     def _run(self, revision, measured, names):
+        from planet_gear_ros.core.design.fit import fit
         try:
             outcome = fit(revision.parameters, measured, names)
         except (ParameterError, UnstableError) as error:

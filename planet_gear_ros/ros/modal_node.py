@@ -25,9 +25,11 @@ A request is answered after the part of its revision that can refuse it
 checks); the frequencies and modes go out right after the answer, the rest
 (:func:`~planet_gear_ros.core.revision.complete_revision`: sensitivities,
 operation analysis, then ``critical_speeds``, ``frequency_sensitivities``,
-``/diagnostics``, Rerun and the revision's log line) when the executor is
-next free. A revision superseded by a newer one before that publishes its
-frequencies and modes only; the newer one publishes everything.
+``/diagnostics``, Rerun and the revision's log line) once the analysis
+thread (:mod:`~planet_gear_ros.ros.analysis`) has completed it, while the
+executor answers the next request. A revision superseded by a newer one
+before that publishes its frequencies and modes only; the newer one
+publishes everything.
 ``set_parameters`` requests cost one revision each
 (:mod:`~planet_gear_ros.ros.requests`).
 
@@ -51,11 +53,12 @@ from planet_gear_ros.core.parameters import (complete_coupled, is_ros_node_param
                                              Parameters, specs_of, unknown_rule)
 from planet_gear_ros.core.params_file import (load_ros_yaml, read_params_file,
                                               unmatched_file_warning)
-from planet_gear_ros.core.revision import complete_revision, needs_revision, solve_revision
+from planet_gear_ros.core.revision import needs_revision, solve_revision
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.recording_policy import RecordingPolicy
 from planet_gear_ros.rerun_output import RerunOutput
+from planet_gear_ros.ros.analysis import Analysis
 from planet_gear_ros.ros.calibration import Calibration
 from planet_gear_ros.ros.messages import (create_output_publisher, frequencies_message,
                                           modes_message, sensitivities_message)
@@ -129,8 +132,9 @@ class ModalNode(Node):
         self.published = -1
         self._request = _Request()
         self._pending = None
-        self._to_complete = None     # published, its analysis not yet done
+        self._unanalysed = None      # published, its analysis not yet published
         self._completed = None       # the last complete revision
+        self._finished = None        # (revision, complete revision or error) from the worker
         self._logged_parameters = None
         self._warnings = WarningOnce(self.get_logger().warning)
         self.get_logger().info(sources_message(from_files, command_line))
@@ -148,6 +152,7 @@ class ModalNode(Node):
         # post-set call; the guard condition runs once after the request.
         self._changed = self.create_guard_condition(self._publish)
         self._completion = self.create_guard_condition(self._complete)
+        self._analysis = Analysis(self._analysed)
         replace_set_parameters_service(
             self, lambda request, response: answer_set_parameters(self, request, response))
         self.add_pre_set_parameters_callback(self._convert)
@@ -292,26 +297,32 @@ class ModalNode(Node):
         self._modes.publish(modes_message(published))
         self.publications += 1
         self.published = revision.number
-        superseded, self._to_complete = self._to_complete, revision
+        self.get_logger().debug(f'revision {revision.number}: frequencies published')
+        superseded, self._unanalysed = self._unanalysed, revision
         if superseded is not None:
             self.get_logger().info(superseded_line(superseded, self._logged_parameters,
                                                    revision.number))
             self._logged_parameters = superseded.parameters
         self._warnings(revision.warnings + revision.response_notes)
+        self._analysis.submit(revision, self._completed)
+
+    def _analysed(self, revision, result):
+        """From the analysis thread: hand the result to the executor."""
+        self._finished = (revision, result)
         self._completion.trigger()
 
     def _complete(self):
-        """Complete the revision published last and publish the rest of it."""
-        revision, self._to_complete = self._to_complete, None
-        if revision is None:
-            return
-        try:
-            revision = complete_revision(revision, self._completed)
-        except Exception as error:  # noqa: B902 - an exception here would kill the node
+        """Publish the rest of the revision published last, now complete."""
+        finished, self._finished = self._finished, None
+        if finished is None or finished[0].number != self.published:
+            return    # superseded: its line is logged, the newer one is on its way
+        revision, result = finished
+        self._unanalysed = None
+        if isinstance(result, Exception):
             self.get_logger().error(f'revision {revision.number}: operation analysis failed: '
-                                    f'{type(error).__name__}: {error}')
+                                    f'{type(result).__name__}: {result}')
             return
-        self._completed = revision
+        self._completed = revision = result
         if self.current.number == revision.number:
             # The current parameters: a sink-only request may have come in between.
             self.current = revision = dataclasses.replace(
@@ -347,6 +358,7 @@ class ModalNode(Node):
         # After a signal the context is gone; destroying first detaches the
         # logger from /rosout, so the closing messages go to the console only.
         self._calibration.close()
+        self._analysis.close()
         destroyed = super().destroy_node()
         self._rerun.close()
         return destroyed

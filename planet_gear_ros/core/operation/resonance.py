@@ -20,8 +20,6 @@ import math
 import typing
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
-from scipy.optimize import brentq
 
 from planet_gear_ros.core.schema import ParameterError
 
@@ -94,6 +92,8 @@ class _Spectra:
         if not self.constant:
             # Coefficients per interval (S-1, 4, n), evaluated by hand: a scipy
             # call per speed sample costs more than the rest of a margin.
+            # scipy.interpolate costs ~0.3 s to import: only speed-dependent spectra need it.
+            from scipy.interpolate import PchipInterpolator
             pchip = PchipInterpolator(self.speeds, freqs, axis=0)
             self.coefficients = np.ascontiguousarray(np.moveaxis(pchip.c, 0, 1))
             self._x = self.speeds.tolist()
@@ -142,6 +142,7 @@ def _roots_on_grid(spectra, c, harmonic, frequencies_at):
             # The model refines the root unless it disagrees with the grid's bracket.
             if (harmonic * c * a - exact(a)) * (harmonic * c * b - exact(b)) < 0:
                 frequency = exact
+        from scipy.optimize import brentq
         root = brentq(lambda w: harmonic * c * w - frequency(w), a, b, xtol=1e-12 * max(b, 1.0))
         roots.append((root, j))
     return roots

@@ -1,0 +1,62 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+The node's log: one INFO line per revision, tables at DEBUG, a warning once per cause.
+
+Read from the node's captured output (the console log rcutils writes).
+"""
+
+import re
+
+import pytest
+
+pytestmark = pytest.mark.usefixtures('ros')
+
+OVERLAP = 'neighbouring planets overlap'
+LINE = re.compile(r'\[INFO\] \[[\d.]+\] \[modal_node\]: (.*)')
+
+
+def _info_lines(output):
+    return [m.group(1) for m in LINE.finditer(output)]
+
+
+def _change(node, probe, count, **values):
+    assert all(r.successful for r in probe.set(**values))
+    probe.next_frequencies(count)
+    node.wait_for_output(f'revision {count}: spectrum')
+
+
+def test_one_info_line_per_revision_and_a_warning_once_per_cause(node, probe):
+    probe.wait_for_services()
+    probe.next_frequencies(0)
+    node.wait_for_output('revision 0: spectrum')
+    _change(node, probe, 1, planet_angles_deg=[0.0, 60.0, 180.0, 270.0])
+    _change(node, probe, 2, planet_mass=3.0)                     # still overlapping
+    _change(node, probe, 3, planet_angles_deg=[0.0, 50.0, 180.0, 270.0])   # closer: a new cause
+    _change(node, probe, 4, planet_angles_deg=[0.0, 90.0, 180.0, 270.0])   # cleared
+    _change(node, probe, 5, planet_angles_deg=[0.0, 60.0, 180.0, 270.0])   # back
+    output = node.output()
+    revisions = [line for line in _info_lines(output) if line.startswith('revision ')]
+    assert [int(line.split()[1].rstrip(':')) for line in revisions] == [0, 1, 2, 3, 4, 5]
+    assert '(changed planet_mass)' in revisions[2]
+    assert '(changed planet_angles_deg)' in revisions[1]
+    assert all(' Hz (16 modes); ' in line and 'critical speed' in line for line in revisions)
+    # No table at INFO: every INFO line is one of the node's sentences.
+    assert len(_info_lines(output)) == len(revisions) + 1      # + the parameter sources
+    warnings = [line for line in output.splitlines() if OVERLAP in line]
+    assert len(warnings) == 3, warnings          # revisions 1, 3 and 5
+    assert '0.18 m apart' in warnings[0] and '0.1521 m apart' in warnings[1]
+
+
+def test_tables_at_debug(tmp_path, probe):
+    from ros_harness import NodeProcess
+    node = NodeProcess(tmp_path, '--log-level', 'modal_node:=debug')
+    try:
+        probe.wait_for_services()
+        probe.next_frequencies(0)
+        node.wait_for_output('revision 0: spectrum of the')
+        output = node.output()
+        assert '[DEBUG]' in output and 'frequency / Hz' in output
+        assert 'critical speeds of harmonics' in output
+    finally:
+        node.stop()
