@@ -25,11 +25,14 @@ A request is answered after the part of its revision that can refuse it
 checks); the frequencies and modes go out right after the answer, the rest
 (:func:`~planet_gear_ros.core.revision.complete_revision`: sensitivities,
 operation analysis, then ``critical_speeds``, ``frequency_sensitivities``,
-``/diagnostics``, Rerun and the revision's log line) once the analysis
-thread (:mod:`~planet_gear_ros.ros.analysis`) has completed it, while the
-executor answers the next request. A revision superseded by a newer one
-before that publishes its frequencies and modes only; the newer one
-publishes everything.
+``/diagnostics``, Rerun and the revision's log line) once no request has
+come for ANALYSIS_DELAY_S, at the latest ANALYSIS_MAX_DELAY_S after the
+first revision still waiting: a burst of requests (a slider, ``ros2 param
+load`` scripts, a flood) is answered at the cost of the spectrum alone.
+A revision superseded by a newer one before that publishes its
+frequencies and modes only; the newer one publishes everything. (Not a
+thread: the analysis is numpy calls of microseconds that hold the GIL, and
+the answer would wait for it.)
 ``set_parameters`` requests cost one revision each
 (:mod:`~planet_gear_ros.ros.requests`).
 
@@ -48,17 +51,17 @@ against read-only startup parameters (README, Security).
 
 import dataclasses
 import sys
+import time
 
 from planet_gear_ros.core.parameters import (complete_coupled, is_ros_node_parameter,
                                              Parameters, specs_of, unknown_rule)
 from planet_gear_ros.core.params_file import (load_ros_yaml, read_params_file,
                                               unmatched_file_warning)
-from planet_gear_ros.core.revision import needs_revision, solve_revision
+from planet_gear_ros.core.revision import complete_revision, needs_revision, solve_revision
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.recording_policy import RecordingPolicy
 from planet_gear_ros.rerun_output import RerunOutput
-from planet_gear_ros.ros.analysis import Analysis
 from planet_gear_ros.ros.calibration import Calibration
 from planet_gear_ros.ros.messages import (create_output_publisher, frequencies_message,
                                           modes_message, sensitivities_message)
@@ -77,6 +80,8 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
 NODE_NAME = 'modal_node'
+ANALYSIS_DELAY_S = 0.01
+ANALYSIS_MAX_DELAY_S = 0.2
 SHUTDOWN_POLL_S = 0.25
 
 
@@ -134,7 +139,7 @@ class ModalNode(Node):
         self._pending = None
         self._unanalysed = None      # published, its analysis not yet published
         self._completed = None       # the last complete revision
-        self._finished = None        # (revision, complete revision or error) from the worker
+        self._waiting_since = None   # monotonic s: the first revision waiting for analysis
         self._logged_parameters = None
         self._warnings = WarningOnce(self.get_logger().warning)
         self.get_logger().info(sources_message(from_files, command_line))
@@ -151,8 +156,8 @@ class ModalNode(Node):
         # applies a request's parameters one by one, each with its own
         # post-set call; the guard condition runs once after the request.
         self._changed = self.create_guard_condition(self._publish)
-        self._completion = self.create_guard_condition(self._complete)
-        self._analysis = Analysis(self._analysed)
+        self._completion = self.create_timer(ANALYSIS_DELAY_S, self._complete)
+        self._completion.cancel()
         replace_set_parameters_service(
             self, lambda request, response: answer_set_parameters(self, request, response))
         self.add_pre_set_parameters_callback(self._convert)
@@ -304,25 +309,27 @@ class ModalNode(Node):
                                                    revision.number))
             self._logged_parameters = superseded.parameters
         self._warnings(revision.warnings + revision.response_notes)
-        self._analysis.submit(revision, self._completed)
-
-    def _analysed(self, revision, result):
-        """From the analysis thread: hand the result to the executor."""
-        self._finished = (revision, result)
-        self._completion.trigger()
+        now = time.monotonic()
+        if self._waiting_since is None:
+            self._waiting_since = now
+        # A quiet spell of ANALYSIS_DELAY_S, bounded: restart the delay only
+        # while the first waiting revision is young.
+        if now - self._waiting_since < ANALYSIS_MAX_DELAY_S or self._completion.is_canceled():
+            self._completion.reset()
 
     def _complete(self):
-        """Publish the rest of the revision published last, now complete."""
-        finished, self._finished = self._finished, None
-        if finished is None or finished[0].number != self.published:
-            return    # superseded: its line is logged, the newer one is on its way
-        revision, result = finished
-        self._unanalysed = None
-        if isinstance(result, Exception):
-            self.get_logger().error(f'revision {revision.number}: operation analysis failed: '
-                                    f'{type(result).__name__}: {result}')
+        """Complete the revision published last and publish the rest of it."""
+        self._completion.cancel()
+        revision, self._unanalysed, self._waiting_since = self._unanalysed, None, None
+        if revision is None:
             return
-        self._completed = revision = result
+        try:
+            revision = complete_revision(revision, self._completed)
+        except Exception as error:  # noqa: B902 - an exception here would kill the node
+            self.get_logger().error(f'revision {revision.number}: operation analysis failed: '
+                                    f'{type(error).__name__}: {error}')
+            return
+        self._completed = revision
         if self.current.number == revision.number:
             # The current parameters: a sink-only request may have come in between.
             self.current = revision = dataclasses.replace(
@@ -358,7 +365,6 @@ class ModalNode(Node):
         # After a signal the context is gone; destroying first detaches the
         # logger from /rosout, so the closing messages go to the console only.
         self._calibration.close()
-        self._analysis.close()
         destroyed = super().destroy_node()
         self._rerun.close()
         return destroyed
