@@ -19,14 +19,21 @@ and is solved once. Timed in the same run, interleaved:
   range), roots refined on the curves: the analysis' own cost on that path,
   without the eigensolves that a gyroscopic formulation adds (50 at once
   through its batch solver, plus about eight per critical speed);
-* ``margin``: one live margin (``MarginTable.margin``), per speed sample.
+* ``margin``: one live margin (``MarginTable.margin``), per speed sample;
+* ``answer path``: what the node computes before it answers a gearbox
+  change and publishes the frequencies (``solve_revision`` of a changed
+  ``planet_mass`` and the two messages), against ``revision + messages``,
+  all of it, as the node computed it before the answer until issue 20 (a
+  ratio in the same run: the part of the per-change cost left in the
+  callback).
 """
 
 import numpy as np
 
 from planet_gear_ros.core import modal_analysis, Parameters
 from planet_gear_ros.core.operation.campbell import analyse, SpeedSpectra
-from planet_gear_ros.core.revision import compute_revision
+from planet_gear_ros.core.revision import compute_revision, solve_revision
+from planet_gear_ros.ros.messages import frequencies_message, modes_message
 
 import timing
 
@@ -65,7 +72,15 @@ def main(results_dir, quick=False):
         state['i'] = (state['i'] + 1) % len(speeds)
         margins.margin(speeds[state['i']])
 
+    heavier = p.replace(planet_mass=1.01 * p.planet_mass)
+
+    def answer_path(revise):
+        revision = revise(heavier, 1, base)
+        frequencies_message(revision.spectrum), modes_message(revision.spectrum)
+
     candidates = {
+        'answer path': lambda: answer_path(solve_revision),
+        'revision + messages': lambda: answer_path(compute_revision),
         'revision': lambda: compute_revision(p),
         'spectrum': lambda: modal_analysis(p),
         'operation': lambda: analyse(p, spectrum),
@@ -85,8 +100,10 @@ def main(results_dir, quick=False):
     median = stats['revision']['median']
     critical = len(base.operation.critical_speeds)
     spinning = analyse(turning, spectrum, solver=solver)
+    answer = stats['answer path']['median'] / stats['revision + messages']['median']
     result = {
         'target_ms': TARGET_MS, 'met': median <= TARGET_MS,
+        'answer_path_over_whole_revision': answer,
         'stats_ms': {k: v for k, v in stats.items() if k != 'margin'},
         'margin_us': stats['margin'],
         'critical_speeds': critical,
@@ -101,5 +118,7 @@ def main(results_dir, quick=False):
         f'full revision at the defaults (16 DOF, 3 harmonics, 50 speeds, {critical} critical '
         f'speeds): median {median:.3g} ms, target <= {TARGET_MS:g} ms: '
         f'{"met" if median <= TARGET_MS else "NOT met"}',
+        f'answer path (solve_revision + frequency and mode messages) / whole revision + '
+        f'messages: {answer:.2f} (the share of a gearbox change computed before the answer)',
     ])
     return result

@@ -60,3 +60,36 @@ def test_tables_at_debug(tmp_path, probe):
         assert 'critical speeds of harmonics' in output
     finally:
         node.stop()
+
+
+def test_a_burst_gives_one_line_per_revision_and_ends_on_the_last_analysis(tmp_path):
+    """Requests sent without waiting: every one answered; critical_speeds ends on the last."""
+    from planet_gear_ros.core import Parameters
+    from planet_gear_ros.core.operation.diagnostics import critical_speed_rows
+    from planet_gear_ros.core.revision import compute_revision
+    from rclpy.parameter import Parameter
+    from ros_harness import NodeProcess, OperationProbe
+    node = NodeProcess(tmp_path)
+    probe = OperationProbe()
+    try:
+        probe.wait_for_services()
+        probe.spin_until(lambda: probe.critical, what='critical_speeds')
+        masses = [2.0 + 0.1 * i for i in range(1, 7)]
+        futures = [probe.client.set_parameters([Parameter('planet_mass', value=m)])
+                   for m in masses]
+        for future in futures:
+            assert probe.call(future).results[0].successful
+        node.wait_for_output('revision 6: spectrum of the')
+        final = critical_speed_rows(compute_revision(
+            Parameters(planet_mass=masses[-1])).operation.critical_speeds)[0]
+        probe.spin_until(lambda: list(probe.critical[-1].data) == list(final),
+                         what='the critical speeds of the last revision')
+        lines = [line for line in _info_lines(node.output()) if line.startswith('revision ')]
+        assert [int(line.split()[1].rstrip(':')) for line in lines] == list(range(7))
+        assert 'critical speed' in lines[-1]
+        superseded = [line for line in lines if 'superseded by revision' in line]
+        # As many critical_speeds messages as revisions that were not superseded.
+        assert len(probe.critical) == 7 - len(superseded)
+    finally:
+        probe.close()
+        node.stop()
