@@ -68,8 +68,9 @@ class Revision:
         parameter set to a speed other than 0; None otherwise (at rest the
         spectrum is ``spectrum``).
     sensitivities : Sensitivities or None
-        None until :func:`complete_revision`. ∂f/∂p of every mode of ``spectrum`` (at rest) for every continuous
-        gearbox parameter of the formulation but its speed parameters
+        None until :func:`complete_revision`. ∂f/∂p of every mode of
+        ``spectrum`` (at rest) for every continuous gearbox parameter of the
+        formulation but its speed parameters
         (:class:`~planet_gear_ros.core.design.sensitivity.Sensitivities`).
 
     """

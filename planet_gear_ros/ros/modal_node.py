@@ -53,8 +53,7 @@ import dataclasses
 import sys
 import time
 
-from planet_gear_ros.core.parameters import (complete_coupled, is_ros_node_parameter,
-                                             Parameters, specs_of, unknown_rule)
+from planet_gear_ros.core.parameters import complete_coupled, unknown_rule
 from planet_gear_ros.core.params_file import (load_ros_yaml, read_params_file,
                                               unmatched_file_warning)
 from planet_gear_ros.core.revision import complete_revision, needs_revision, solve_revision

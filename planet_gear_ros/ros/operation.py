@@ -168,7 +168,7 @@ class OperationMonitor:
 
     @property
     def margin(self):
-        """The :class:`Margin` of the last good speed sample (current revision), or None."""
+        """Return the :class:`Margin` of the last good speed sample (current revision), or None."""
         return self._margin
 
     # -- per revision -------------------------------------------------------
