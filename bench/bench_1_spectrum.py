@@ -12,7 +12,8 @@ Candidates, timed in the same run from a validated ``Parameters``:
   shapes (plain ``eigh(K, M)``);
 * ``modal_analysis(p)``: the full spectrum with deterministic cluster bases.
 
-Target (issue 6): median ≤ 50 µs for ``frequencies``.
+Targets: median ≤ 50 µs for ``frequencies`` (issue 6), and ≥ 4× faster than
+the loop + eigh reference in the same run (issue 20; v1 4.3×, 2.7× before).
 """
 
 import math
@@ -26,6 +27,7 @@ from planet_gear_ros.core.spectrum import zero_threshold
 import timing
 
 TARGET_US = 50.0
+TARGET_SPEEDUP = 4.0
 
 
 def loop_matrices(p):
@@ -158,13 +160,17 @@ def main(results_dir, quick=False):
         'identity_rigid_modes_exact': all(v[1] for v in identity.values()),
         'target': {'median_us_at_most': TARGET_US, 'median_us': base,
                    'met': bool(base <= TARGET_US)},
+        'target_speedup': {'at_least': TARGET_SPEEDUP, 'speedup': reference_median / base,
+                           'met': bool(reference_median / base >= TARGET_SPEEDUP)},
     }
     result['table'] = '\n'.join([
         timing.table(('candidate (default gearbox, 16 DOF)', 'median µs', 'p10', 'p90', 'IQR',
                       '× frequencies'), rows),
         f'frequencies(p) is {result["speedup_vs_reference"]:.1f}x faster than loop + eigh(K, M) '
         f'(values only) and {result["speedup_vs_spectrum"]:.1f}x faster than modal_analysis(p); '
-        f'target median <= {TARGET_US:g} µs: {"met" if result["target"]["met"] else "MISSED"}',
+        f'target median <= {TARGET_US:g} µs: {"met" if result["target"]["met"] else "MISSED"}; '
+        f'target >= {TARGET_SPEEDUP:g}x the reference: '
+        f'{"met" if result["target_speedup"]["met"] else "MISSED"}',
         'max relative difference to modal_analysis(p): ' + ', '.join(
             f'{k} {v:.1e}' for k, v in result['identity_max_relative_error'].items()),
     ])

@@ -15,6 +15,13 @@ every request answered, publications = accepted requests with the newest
 last, and the recording (``rerun rrd verify``; its last revision is the
 newest one unless the file reached its revision limit and was finalised
 there). The full run then floods 15 s with the sink off, for comparison.
+Target (issue 20): ≥ 5× the rate before it (56 req/s with the recording),
+every request answered. What limits the rate: each accepted request costs
+the node its spectrum (``solve_revision``) and the publication of two
+messages; the analysis and the Rerun logging of a revision run only in
+a quiet spell or every 0.2 s (ModalNode), so under a flood they no longer
+count per request; four clients that wait for their answers cannot keep
+more than four requests in flight.
 """
 
 import os
@@ -27,6 +34,8 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / 'test'))
 
 CLIENTS = 4
+BEFORE_RATE = 56.0
+TARGET_FACTOR = 5.0
 RATE = 1000.0
 SECONDS = 60.0
 MIB = 2 ** 20
@@ -102,6 +111,12 @@ def main(results_dir, quick=False):
     lines = _lines(recorded, 'flood, recording on')
     if unrecorded is not None:
         lines += _lines(unrecorded, 'flood, recording off')
+    factor = recorded['rate_reached'] / BEFORE_RATE
+    result['rate_over_before'] = factor
+    result['meets_targets'] = bool(result['passed'] and factor >= TARGET_FACTOR)
+    lines.append(f'rate with the recording {recorded["rate_reached"]:.0f} req/s = {factor:.1f}x '
+                 f'the {BEFORE_RATE:g} req/s before (target >= {TARGET_FACTOR:g}x: '
+                 f'{"met" if factor >= TARGET_FACTOR else "MISSED"})')
     lines.append('checks (every request answered, published once each and newest last, '
                  f'recording valid): {"passed" if result["passed"] else "FAILED"}')
     result['table'] = '\n'.join(lines)
