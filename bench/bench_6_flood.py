@@ -19,7 +19,7 @@ Target (issue 20): ≥ 5× the rate before it (56 req/s with the recording),
 every request answered. What limits the rate: each accepted request costs
 the node its spectrum (``solve_revision``) and the publication of two
 messages; the analysis and the Rerun logging of a revision run only in
-a quiet spell or every 0.2 s (ModalNode), so under a flood they no longer
+a quiet spell of 50 ms or every 0.5 s (ModalNode), so under a flood they no longer
 count per request; four clients that wait for their answers cannot keep
 more than four requests in flight.
 """

@@ -79,8 +79,8 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray
 
 NODE_NAME = 'modal_node'
-ANALYSIS_DELAY_S = 0.01
-ANALYSIS_MAX_DELAY_S = 0.2
+ANALYSIS_DELAY_S = 0.05
+ANALYSIS_MAX_DELAY_S = 0.5
 SHUTDOWN_POLL_S = 0.25
 
 
