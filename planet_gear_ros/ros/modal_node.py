@@ -119,6 +119,10 @@ class ModalNode(Node):
 
     def __init__(self, files=(), command_line=()):
         super().__init__(NODE_NAME)
+        # At once, before discovery can announce rclpy's own service to a
+        # client that would then send to a server about to go.
+        replace_set_parameters_service(
+            self, lambda request, response: answer_set_parameters(self, request, response))
         self._files = ', '.join(files) or 'the command line'
         from_files = self._read_files(files)
         self._specs, parameters = declare_schema(self, self._files)
@@ -157,8 +161,6 @@ class ModalNode(Node):
         self._changed = self.create_guard_condition(self._publish)
         self._completion = self.create_timer(ANALYSIS_DELAY_S, self._complete)
         self._completion.cancel()
-        replace_set_parameters_service(
-            self, lambda request, response: answer_set_parameters(self, request, response))
         self.add_pre_set_parameters_callback(self._convert)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._accept)
