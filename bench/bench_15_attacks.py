@@ -12,7 +12,7 @@ Reported per attack: answer time p50 / p99 / max, the
 node's resident memory growth, its log growth, and whether anything outside
 the recording directory changed. Targets (issue 21): p99 <= 100 ms, max
 <= 1 s, memory growth <= 50 MB, log growth <= a few kB per attack, nothing
-outside changed. The skipped attack is another branch's.
+outside changed.
 """
 
 import os
@@ -99,9 +99,6 @@ def main(results_dir, quick=False):
                 for attack in ATTACKS:
                     if only and only not in attack.name:
                         continue
-                    if attack.skip:
-                        runs[attack.name] = {'skipped': attack.skip}
-                        continue
                     runs[attack.name] = _run_attack(target, attack,
                                                     1.0 if quick else ATTACK_WINDOW_S)
             finally:
@@ -111,9 +108,6 @@ def main(results_dir, quick=False):
         rclpy.try_shutdown()
     met = True
     for name, run in runs.items():
-        if 'skipped' in run:
-            rows.append(f'{name:38s} skipped ({run["skipped"]})')
-            continue
         ok = (run['p99_ms'] <= P99_TARGET_S * 1e3 and run['max_ms'] <= MAX_TARGET_S * 1e3
               and run['memory_growth_mb'] * 2 ** 20 <= MEMORY_TARGET
               and run['log_growth_kb'] * 1024 <= LOG_TARGET and run['outside_unchanged']

@@ -160,7 +160,6 @@ class Attack:
     send: object
     expect: object              # text in the refusal reason, None: no request
     log: str = ''               # text the node's log must show (topics)
-    skip: str = ''              # reason to skip it on this branch
 
 
 ATTACKS = (
@@ -185,7 +184,8 @@ ATTACKS = (
            'control characters'),
     Attack('1 MB hardware id', _string('diagnostic_hardware_id', 'h' * 10 ** 6),
            'diagnostic_hardware_id: text longer than 256 characters (1000000)'),
-    Attack('2 000 entries in one request', _many_entries, '', skip='fixed on branch w20b'),
+    Attack('2 000 entries in one request', _many_entries,
+           'parameter request: 2000 entries; at most 256 per request'),
     Attack('measured [1e-300, 1e300]', _measured([1e-300, 1e300]), None,
            log='measured_frequencies: frequencies must lie in'),
     Attack('1e6 measured values, one NaN', _measured([100.0] * 999_999 + [float('nan')]),

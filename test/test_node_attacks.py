@@ -36,16 +36,15 @@ def target(ros, tmp_path_factory):
 
 @pytest.mark.parametrize('attack', ATTACKS, ids=[a.name for a in ATTACKS])
 def test_each_attack_is_refused_bounded_and_contained(target, attack):
-    if attack.skip:
-        pytest.skip(attack.skip)
     memory, log = rss(target.node.process), log_size(target.node)
     futures = attack.send(target)
     results = [target.probe.call(future, timeout_s=30).results for future in futures]
     if attack.expect:
-        ((result,),) = results
-        assert not result.successful
-        assert result.reason.startswith(attack.expect), result.reason
-        assert len(result.reason) <= REASON_LIMIT and '\n' not in result.reason
+        (answer,) = results
+        for result in answer:
+            assert not result.successful
+            assert result.reason.startswith(attack.expect), result.reason
+            assert len(result.reason) <= REASON_LIMIT and '\n' not in result.reason
     if attack.log:
         target.node.wait_for_output(attack.log)
     # The node still answers at once and kept its values.

@@ -24,7 +24,6 @@ finished is done again from the current one, so that a result (and what
 import json
 import threading
 
-from planet_gear_ros.core.design.fit import checked_measured, fit
 from planet_gear_ros.core.revision import changed_groups, SOLVING_GROUPS
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.spectrum import UnstableError
@@ -61,6 +60,8 @@ def measured_from_message(data):
         one that is not a finite frequency in :data:`MEASURED_RANGE_HZ`.
 
     """
+    # scipy.optimize (~0.3 s to import): on the first measurement, not at startup.
+    from planet_gear_ros.core.design.fit import checked_measured
     if len(data) > MAX_MEASURED:
         raise ParameterError(MEASURED_TOPIC, f'holds {len(data)} values, more than the '
                              f'{MAX_MEASURED} accepted')
@@ -155,6 +156,7 @@ class Calibration:
         self._thread.start()
 
     def _run(self, revision, measured, names):
+        from planet_gear_ros.core.design.fit import fit
         try:
             outcome = fit(revision.parameters, measured, names)
         except (ParameterError, UnstableError) as error:
