@@ -11,7 +11,7 @@ from sweep_checks import assert_same, row, RTOL
 from planet_gear_ros.core import (frequencies, ParameterError, Parameters,
                                   modal_analysis, sweep, UnstableError)
 from planet_gear_ros.core.batch import CHUNK, NO_CLASS, SWEEPABLE
-from planet_gear_ros.core.formulations.pust_pesek_radolfova_blocks import block_matrices
+from planet_gear_ros.core.formulations.pust_pesek_radolfova_fast_path import block_matrices
 from planet_gear_ros.core.spectrum import CLASSES, zero_threshold
 
 

@@ -13,7 +13,7 @@ from sweep_checks import assert_same, row
 
 from planet_gear_ros.core import frequencies, mistune, modal_analysis, ParameterError, sweep
 from planet_gear_ros.core.batch import sweepable
-from planet_gear_ros.core.formulations import lin_parker_blocks as blocks
+from planet_gear_ros.core.formulations import lin_parker_fast_path as fast_path
 from planet_gear_ros.core.formulations.lin_parker_speed_blocks import block_matrices
 from planet_gear_ros.core.spectrum import CLASSES, zero_threshold
 
@@ -63,7 +63,7 @@ def test_blocks_are_the_symmetry_blocks_of_the_real_matrices(count):
 
 def exact_planet_polynomial(p):
     """det(W - λ D) of the planet block in exact rationals (W from its springs, D its masses)."""
-    c = blocks._scalar_columns(p)
+    c = fast_path.scalar_columns(p)
     kp, ksp, krp = (Fraction(c[name]) for name in ('planet_bearing_stiffness',
                                                    'sun_mesh_stiffness', 'ring_mesh_stiffness'))
     ss, cs, sr, cr = (Fraction(c[name]) for name in ('sin_s', 'cos_s', 'sin_r', 'cos_r'))
@@ -97,8 +97,8 @@ def test_planet_block_closed_form_keeps_its_small_eigenvalues():
                        planet_inertia_over_r2=10 ** rng.uniform(-3, 1),
                        sun_pressure_angle_deg=rng.uniform(0.0, 60.0),
                        ring_pressure_angle_deg=rng.uniform(0.0, 60.0))
-        closed = blocks._planet_eigenvalues(blocks._scalar_columns(p), math.sqrt, math.acos,
-                                            math.cos, blocks._clip_float)
+        closed = fast_path.planet_eigenvalues(fast_path.scalar_columns(p), math.sqrt,
+                                              math.acos, math.cos, fast_path.clip_float)
         polynomial = exact_planet_polynomial(p)
         for lam in closed:
             low, high = (polynomial(Fraction(lam) * (1 + side))

@@ -6,7 +6,7 @@ Fast natural frequencies: one configuration, or a whole design sweep.
 No mode shapes, so no cluster bases: only the eigenvalues. A formulation
 may offer a faster route than the dense eigensolver (the paper's model: its
 closed-form cyclic-symmetry blocks, see
-:mod:`~planet_gear_ros.core.formulations.pust_pesek_radolfova_blocks`),
+:mod:`~planet_gear_ros.core.formulations.pust_pesek_radolfova_fast_path`),
 for one configuration (``cyclic_eigenvalues``) and vectorised over a batch
 (``fast_path``); everything else takes the general path, ``eigvalsh`` of
 the full mass-weighted K̃ = M^-½ K M^-½.

@@ -41,10 +41,10 @@ import functools
 
 import numpy as np
 
-from planet_gear_ros.core.formulations import lin_parker_blocks as blocks
-from planet_gear_ros.core.formulations import lin_parker_speed_blocks
-from planet_gear_ros.core.formulations import planets
+from planet_gear_ros.core.formulations import (lin_parker_fast_path, lin_parker_speed_blocks,
+                                               planets)
 from planet_gear_ros.core.formulations.base import Body, Formulation, MeshDeflections, Supports
+from planet_gear_ros.core.formulations.lin_parker_symmetry import symmetry_basis
 from planet_gear_ros.core.schema import ParameterError, ParameterSpec
 
 CARRIER, RING, SUN, FIRST_PLANET = 0, 3, 6, 9
@@ -250,7 +250,7 @@ class LinParker(Formulation):
     name = 'lin_parker'
     title = 'Lin & Parker (1999): central members on bearings, rotating carrier'
     schema = SCHEMA
-    fast_path = blocks
+    fast_path = lin_parker_fast_path
     speed_parameters = ('carrier_speed',)
     config_file = 'lin_parker_1999.yaml'
     # The papers give no tooth counts: these fit the pitch radii at one
@@ -383,8 +383,8 @@ class LinParker(Formulation):
         return lin_parker_speed_blocks.speed_blocks(values)
 
     def symmetry_coordinates(self, values):
-        """Fourier combinations over the planets (:func:`.lin_parker_blocks.symmetry_basis`)."""
-        return blocks.symmetry_basis(tuple(np.real(planet_angles(values)).tolist()))
+        """Fourier combinations over the planets (:func:`.lin_parker_symmetry.symmetry_basis`)."""
+        return symmetry_basis(tuple(np.real(planet_angles(values)).tolist()))
 
     def rigid_motions(self, values):
         """

@@ -3,7 +3,7 @@
 """
 The closed-form symmetry blocks of the Lin & Parker model, as the speed solver takes them.
 
-K̃ of the k = 0 block and A, C of the k = 1 block (:mod:`.lin_parker_blocks`
+K̃ of the k = 0 block and A, C of the k = 1 block (:mod:`.lin_parker_symmetry`
 gives their entries) are linear in the nine stiffnesses, with coefficients
 of N and the pressure angles only: :func:`block_matrices` sums cached unit
 blocks with the stiffnesses and divides by the masses, a few whole-array
@@ -17,8 +17,10 @@ import math
 import numpy as np
 
 from planet_gear_ros.core.formulations.base import SpeedBlocks
-from planet_gear_ros.core.formulations.lin_parker_blocks import (
-    _coupling, _masses, _rotational, _stiffnesses, _translational, _UPPER6)
+from planet_gear_ros.core.formulations.lin_parker_symmetry import (block_masses, block_stiffnesses,
+                                                                   coupling_block,
+                                                                   rotational_block,
+                                                                   translational_block, UPPER6)
 
 #: +1 above, -1 below the diagonal: a skew 6x6 block from its upper triangle.
 _SKEW6 = np.sign(np.subtract.outer(np.arange(6), np.arange(6))) * -1.0
@@ -28,7 +30,7 @@ _STIFFNESS_NAMES = (
     'planet_bearing_stiffness', 'sun_mesh_stiffness', 'ring_mesh_stiffness',
     'carrier_bearing_stiffness', 'ring_bearing_stiffness', 'sun_bearing_stiffness',
     'carrier_torsional_stiffness', 'ring_torsional_stiffness', 'sun_torsional_stiffness')
-#: The parameters that :func:`_masses` reads.
+#: The parameters that :func:`block_masses` reads.
 _MASS_NAMES = ('carrier_mass', 'ring_mass', 'sun_mass', 'planet_mass', 'carrier_inertia_over_r2',
                'ring_inertia_over_r2', 'sun_inertia_over_r2', 'planet_inertia_over_r2')
 
@@ -56,7 +58,7 @@ def _block_parts(values):
     stiffness = np.array([getattr(values, name) for name in _STIFFNESS_NAMES])
     parts = (stiffness @ _unit_blocks(values.planet_count, values.sun_pressure_angle_deg,
                                       values.ring_pressure_angle_deg)).reshape(3, 6, 6)
-    scale = 1.0 / np.sqrt(_masses({name: getattr(values, name) for name in _MASS_NAMES}))
+    scale = 1.0 / np.sqrt(block_masses({name: getattr(values, name) for name in _MASS_NAMES}))
     parts *= (scale[:, :, None] * scale[:, None, :])[[0, 1, 1]]
     return parts
 
@@ -79,10 +81,10 @@ def _unit_blocks(count, sun_pressure_angle_deg, ring_pressure_angle_deg):
     units = []
     for name in _STIFFNESS_NAMES:
         c = dict(geometry, **{other: float(other == name) for other in _STIFFNESS_NAMES})
-        k = _stiffnesses(c)
-        upper = np.array([_rotational(c, k, math.sqrt), _translational(c, k, math.sqrt),
-                          _coupling(c, k, math.sqrt)])
-        full = upper[:, _UPPER6]
+        k = block_stiffnesses(c)
+        upper = np.array([rotational_block(c, k, math.sqrt), translational_block(c, k, math.sqrt),
+                          coupling_block(c, k, math.sqrt)])
+        full = upper[:, UPPER6]
         full[2] *= _SKEW6
         units.append(full.ravel())
     units = np.array(units)

@@ -36,8 +36,7 @@ import functools
 
 import numpy as np
 
-from planet_gear_ros.core.formulations import planets
-from planet_gear_ros.core.formulations import pust_pesek_radolfova_blocks as blocks
+from planet_gear_ros.core.formulations import planets, pust_pesek_radolfova_fast_path
 from planet_gear_ros.core.formulations.base import Body, Formulation, MeshDeflections, Supports
 from planet_gear_ros.core.formulations.radial_stiffness import mesh_radial_stiffnesses
 from planet_gear_ros.core.schema import ParameterError, ParameterSpec
@@ -194,7 +193,7 @@ class PustPesekRadolfova(Formulation):
     name = 'pust_pesek_radolfova'
     title = 'Půst, Pešek, Radolfová (2016): fixed carrier, floating sun'
     schema = SCHEMA
-    fast_path = blocks
+    fast_path = pust_pesek_radolfova_fast_path
     config_notes = (
         'Defaults reproduce Table 1 of Pust, Pesek, Radolfova. planet_mass and',
         'ring_inertia differ from the printed 42 kg and 200 kg*m^2: only 40 kg',
