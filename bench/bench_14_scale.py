@@ -56,7 +56,7 @@ def _cpu_seconds():
 
 
 def _warm():
-    import planet_gear_ros.core.batch  # noqa: F401 (the first task should not pay the import)
+    import planet_gear_ros.core.modal.batch  # noqa: F401 (the first task pays no import)
 
 
 def _serial(job):

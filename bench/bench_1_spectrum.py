@@ -5,7 +5,7 @@ Benchmark 1: one spectrum of the default 16-DOF gearbox, parameters to frequenci
 
 Candidates, timed in the same run from a validated ``Parameters``:
 
-* ``frequencies(p)`` (core.batch: symmetry blocks, one stacked eigvalsh);
+* ``frequencies(p)`` (core.modal.batch: symmetry blocks, one stacked eigvalsh);
 * the reference, the obvious implementation: M and K assembled by a plain
   Python loop over planets and springs (below), then
   ``scipy.linalg.eigh(K, M, eigvals_only=True)``, and the same with mode
@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg
 
 from planet_gear_ros.core import frequencies, Parameters, modal_analysis
-from planet_gear_ros.core.spectrum import zero_threshold
+from planet_gear_ros.core.modal.spectrum import zero_threshold
 
 import timing
 

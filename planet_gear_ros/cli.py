@@ -51,19 +51,19 @@ import os
 import sys
 
 from planet_gear_ros import cli_design, cli_forced
+from planet_gear_ros.core.modal.at_speed import (carrier_speed, spectrum_at_speed,
+                                                 unconstrained_frequencies)
+from planet_gear_ros.core.modal.spectrum import modal_analysis, UnstableError
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LEVEL_NAMES,
                                                         resonance_status)
 from planet_gear_ros.core.operation.resonance import SpeedError
 from planet_gear_ros.core.parameters import Parameters, specs_of
-from planet_gear_ros.core.gyroscopic import (carrier_speed, spectrum_at_speed,
-                                             unconstrained_frequencies)
 from planet_gear_ros.core.params_file import (load_ros_yaml, parse_text, read_params_file,
                                               to_markdown_table, to_ros_yaml,
                                               unmatched_file_warning)
 from planet_gear_ros.core.revision import compute_revision
 from planet_gear_ros.core.schema import ParameterError
-from planet_gear_ros.core.spectrum import modal_analysis, UnstableError
 
 #: The node whose parameters and status the CLI reproduces (rcl's section rules,
 #: the default hardware_id).

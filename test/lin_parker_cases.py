@@ -13,7 +13,7 @@ import types
 import numpy as np
 
 from planet_gear_ros.core import CLASSES, Model, Parameters
-from planet_gear_ros.core.gyroscopic import SpeedProblem
+from planet_gear_ros.core.modal.speed_problem import SpeedProblem
 
 # Cooley & Parker (2012), Table 1 (their torsional supports make every mode
 # elastic), as transcribed in public code (see test_lin_parker.py); the

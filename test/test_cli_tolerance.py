@@ -12,10 +12,10 @@ from planet_gear_ros.cli import main
 from planet_gear_ros.core import ParameterError, Parameters
 from planet_gear_ros.core.design import distributed, tolerance
 from planet_gear_ros.core.design.tolerance_summary import QUANTILES, summarise
+from planet_gear_ros.core.modal.spectrum import modal_analysis, solve
 from planet_gear_ros.core.operation.campbell import analyse, frequencies_at_speed
 from planet_gear_ros.core.operation.gearing import Gearing
 from planet_gear_ros.core.operation.resonance import WARN
-from planet_gear_ros.core.spectrum import modal_analysis, solve
 import pyarrow.parquet as pq
 import pytest
 from rrd_reader import entity_paths, read_rows, read_static, tensor_values

@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 from sweep_checks import assert_same, row, RTOL
 
-from planet_gear_ros.core import (frequencies, ParameterError, Parameters,
-                                  modal_analysis, sweep, UnstableError)
-from planet_gear_ros.core.batch import CHUNK, NO_CLASS, SWEEPABLE
+from planet_gear_ros.core import (frequencies, modal_analysis, ParameterError, Parameters, sweep,
+                                  UnstableError)
+from planet_gear_ros.core.formulations import CLASSES
 from planet_gear_ros.core.formulations.pust_pesek_radolfova_fast_path import block_matrices
-from planet_gear_ros.core.spectrum import CLASSES, zero_threshold
+from planet_gear_ros.core.modal.batch import CHUNK, NO_CLASS, SWEEPABLE
+from planet_gear_ros.core.modal.spectrum import zero_threshold
 
 
 def _random_columns(rng, size, counts=(3, 9)):

@@ -106,13 +106,13 @@ def test_rest_spectrum_holds_at_every_speed_without_gyroscopic_terms(paper):
 
 def test_speed_dependent_formulation_gets_its_spectra_at_each_speed():
     """Lin & Parker: one row per carrier speed, equal to the gyroscopic solver's."""
-    from planet_gear_ros.core import gyroscopic
+    from planet_gear_ros.core.modal import at_speed
     p = Parameters(model='lin_parker')
     speeds = np.array([0.0, 50.0, 200.0])
     spectra = frequencies_at_speed(p, speeds)
     assert spectra.speed_dependent and spectra.frequencies_hz.shape[0] == len(speeds)
     np.testing.assert_array_equal(spectra.frequencies_hz,
-                                  gyroscopic.frequencies_at_speed(p, speeds))
+                                  at_speed.frequencies_at_speed(p, speeds))
     # At rest the row is the static spectrum; at speed the doubles split.
     np.testing.assert_allclose(spectra.frequencies_hz[0], modal_analysis(p).frequencies_hz,
                                rtol=1e-9, atol=1e-6)

@@ -19,7 +19,7 @@ import sys
 from lin_parker_cases import cooley_parker, lin_parker
 import numpy as np
 from planet_gear_ros.core import UnstableError
-from planet_gear_ros.core.gyroscopic import spectrum_at_speed
+from planet_gear_ros.core.modal.at_speed import spectrum_at_speed
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_rows,
                                                         critical_speed_table, stability_values)
 from planet_gear_ros.core.operation.resonance import ERROR, SpeedError

@@ -14,7 +14,7 @@ import sys
 
 from lin_parker_cases import cooley_parker, lin_parker
 import numpy as np
-from planet_gear_ros.core.gyroscopic import spectrum_at_speed, unconstrained_frequencies
+from planet_gear_ros.core.modal.at_speed import spectrum_at_speed, unconstrained_frequencies
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -12,7 +12,8 @@ from scipy.integrate import solve_ivp
 
 from planet_gear_ros.core import (frequencies, frequencies_at_speed, modal_analysis, Parameters,
                                   spectrum_at_speed, UnstableAtSpeedError, UnstableError)
-from planet_gear_ros.core.gyroscopic import SpeedProblem, speed_problem
+from planet_gear_ros.core.modal.at_speed import speed_problem
+from planet_gear_ros.core.modal.speed_problem import SpeedProblem
 from planet_gear_ros.core.revision import compute_revision
 
 SPEED = 0.5 * CRITICAL_SPEED   # well inside the stable range of Cooley & Parker's system

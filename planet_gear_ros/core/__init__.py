@@ -17,17 +17,17 @@ import importlib
 # startup path needs the parameters and the spectrum, not scipy's solvers
 # behind the speed-dependent models, the response or the sweeps.
 _HOMES = {
-    'batch': ('Sweep', 'frequencies', 'sweep'),
     'formulations': ('CLASSES', 'DEFAULT_MODEL', 'FORMULATIONS', 'Formulation', 'Model',
                      'formulation'),
-    'gyroscopic': ('frequencies_at_speed', 'spectrum_at_speed', 'SpeedSpectrum',
-                   'UnstableAtSpeedError'),
-    'mistuning': ('mistune', 'Splitting'),
+    'modal.at_speed': ('frequencies_at_speed', 'spectrum_at_speed', 'SpeedSpectrum'),
+    'modal.batch': ('Sweep', 'frequencies', 'sweep'),
+    'modal.mistuning': ('mistune', 'Splitting'),
+    'modal.spectrum': ('Cluster', 'modal_analysis', 'solve', 'Spectrum', 'UnstableError'),
+    'modal.speed_problem': ('UnstableAtSpeedError',),
     'parameters': ('Parameters', 'SCHEMA', 'schema_of', 'SPECS', 'specs_of'),
     'params_file': ('load_ros_yaml', 'to_ros_yaml'),
     'response': ('Excitation', 'ResponseChunk', 'iter_response', 'sampling', 'simulate'),
     'schema': ('ParameterError', 'ParameterSpec'),
-    'spectrum': ('Cluster', 'modal_analysis', 'solve', 'Spectrum', 'UnstableError'),
 }
 _HOME_OF = {name: module for module, names in _HOMES.items() for name in names}
 

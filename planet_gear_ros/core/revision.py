@@ -17,11 +17,11 @@ frequency sensitivities belong to the spectrum and are kept with it.
 
 import dataclasses
 
-from planet_gear_ros.core.gyroscopic import carrier_speed, spectrum_at_speed
+from planet_gear_ros.core.modal.at_speed import carrier_speed, spectrum_at_speed
+from planet_gear_ros.core.modal.spectrum import modal_analysis
 from planet_gear_ros.core.operation.gearing import parameter_warnings
 from planet_gear_ros.core.response import (aliasing_warnings, check_response, excitation,
                                            sampling_note)
-from planet_gear_ros.core.spectrum import modal_analysis
 
 #: Groups whose change needs a new spectrum.
 SOLVING_GROUPS = frozenset({'gearbox', 'startup'})
@@ -63,7 +63,7 @@ class Revision:
         ``campbell`` (Campbell data), ``gearing`` and ``phasing``.
     at_speed : SpeedSpectrum or None
         The spectrum at the parameters' carrier speed
-        (:func:`~planet_gear_ros.core.gyroscopic.spectrum_at_speed`: complex
+        (:func:`~planet_gear_ros.core.modal.at_speed.spectrum_at_speed`: complex
         modes, frequencies |Im λ| / 2π) for a formulation with a speed
         parameter set to a speed other than 0; None otherwise (at rest the
         spectrum is ``spectrum``).

@@ -24,9 +24,9 @@ finished is done again from the current one, so that a result (and what
 import json
 import threading
 
+from planet_gear_ros.core.modal.spectrum import UnstableError
 from planet_gear_ros.core.revision import changed_groups, SOLVING_GROUPS
 from planet_gear_ros.core.schema import ParameterError
-from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.ros.messages import create_output_publisher
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy

@@ -53,12 +53,12 @@ import dataclasses
 import sys
 import time
 
+from planet_gear_ros.core.modal.spectrum import UnstableError
 from planet_gear_ros.core.parameters import complete_coupled, unknown_rule
 from planet_gear_ros.core.params_file import (load_ros_yaml, read_params_file,
                                               unmatched_file_warning)
 from planet_gear_ros.core.revision import complete_revision, needs_revision, solve_revision
 from planet_gear_ros.core.schema import ParameterError
-from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.recording_policy import RecordingPolicy
 from planet_gear_ros.rerun_output import FileRules, RerunOutput
 from planet_gear_ros.ros.calibration import Calibration

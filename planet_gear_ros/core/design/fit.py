@@ -17,7 +17,7 @@ pairing follows the fit; the reported pairing is the one at the solution.
 Several pairings can each have a local minimum (a measured peak explained by
 the neighbouring mode); besides the local fit from the start, the cost is
 screened at SCREEN_POINTS Halton points in the box start · [1/span, span]
-(frequencies only, all points in one :func:`~planet_gear_ros.core.batch.sweep`)
+(frequencies only, all points in one :func:`~planet_gear_ros.core.modal.batch.sweep`)
 and further local fits start from the REFINE best of them, except from a
 point that pairs the measured values with the same modes as the first fit's
 solution (the same pairing, so the same smooth problem); the lowest minimum
@@ -39,11 +39,11 @@ import math
 import numpy as np
 from scipy.optimize import least_squares, linear_sum_assignment
 
-from planet_gear_ros.core.batch import sweep
 from planet_gear_ros.core.design.fit_result import build_result
 from planet_gear_ros.core.design.sensitivity import checked_names, eigen_data, tabulate
+from planet_gear_ros.core.modal.batch import sweep
+from planet_gear_ros.core.modal.spectrum import cluster_runs
 from planet_gear_ros.core.schema import ParameterError
-from planet_gear_ros.core.spectrum import cluster_runs
 
 #: Assignment cost (a squared relative residual: 10 %) of each further member
 #: of a cluster: a multiple frequency, which a measurement shows as one peak,

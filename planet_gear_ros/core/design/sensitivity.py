@@ -51,8 +51,8 @@ import math
 
 import numpy as np
 
+from planet_gear_ros.core.modal.spectrum import cluster_runs, model_eigen, solve, zero_threshold
 from planet_gear_ros.core.schema import ParameterError
-from planet_gear_ros.core.spectrum import cluster_runs, model_eigen, solve, zero_threshold
 
 #: Relative size (to the largest |∂λ/∂p| of the parameter) up to which the
 #: ∂λ/∂p of a rigid mode counts as rounding: the mode stays rigid.
@@ -103,7 +103,7 @@ class ModalData:
 
 
 def modal_data(spectrum):
-    """Return the :class:`ModalData` of a :class:`~planet_gear_ros.core.spectrum.Spectrum`."""
+    """Return the :class:`ModalData` of a :class:`~.modal.spectrum.Spectrum`."""
     return ModalData(spectrum.eigenvalues, spectrum.frequencies_hz, spectrum.modes,
                      [(c.start, c.start + c.multiplicity) for c in spectrum.clusters])
 
@@ -113,7 +113,7 @@ def eigen_data(model):
     One eigensolve of ``model`` with the rigid and cluster rules of ``solve``.
 
     Without the deterministic cluster bases and classes of
-    :func:`~planet_gear_ros.core.spectrum.solve` (about 4x cheaper), which
+    :func:`~planet_gear_ros.core.modal.spectrum.solve` (about 4x cheaper), which
     the sensitivities do not need: they are basis-independent.
 
     Raises

@@ -22,7 +22,7 @@ designs do not depend on the chunk size.
 
 :class:`~.sweep_job.SweepJob` is the same as independent tasks (a chunk from
 its number alone, for :mod:`.distributed`). :func:`run` solves chunk by
-chunk (``core.batch.sweep``) and hands each solved chunk to its writers
+chunk (``core.modal.batch.sweep``) and hands each solved chunk to its writers
 (:class:`CsvWriter`; the Rerun plot of ``rerun_output.sweep``) and to an
 optional progress bar (the CLI's tqdm), so memory stays that of one chunk
 whatever the number of designs.
@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 
-from planet_gear_ros.core.batch import sweepable
+from planet_gear_ros.core.modal.batch import sweepable
 from planet_gear_ros.core.parameters import specs_of
 from planet_gear_ros.core.schema import ParameterError
 
@@ -334,7 +334,7 @@ def run(axes, solve, writers, *, random=None, seed=0, chunk_size=CHUNK, progress
     solve : callable
         ``solve(columns) -> Sweep`` (``frequencies_hz``, ``valid``,
         ``stable``, ``invalid_parameter``), e.g.
-        ``lambda c: core.batch.sweep(c, base=base)``.
+        ``lambda c: core.modal.batch.sweep(c, base=base)``.
     writers : sequence
         Each with ``write(indices, columns, result)``, called per chunk.
     random : int, optional

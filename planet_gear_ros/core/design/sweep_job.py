@@ -18,7 +18,7 @@ from planet_gear_ros.core.schema import ParameterError
 
 
 class ChunkResult(typing.NamedTuple):
-    """What the writers take of a solved chunk (a :class:`~planet_gear_ros.core.batch.Sweep`)."""
+    """What the writers take of a solved chunk (a :class:`~.modal.batch.Sweep`)."""
 
     frequencies_hz: np.ndarray
     valid: np.ndarray
@@ -77,7 +77,7 @@ class SweepJob:
 
     def solve(self, number):
         """Return ``(indices, columns, ChunkResult)`` of chunk ``number``."""
-        from planet_gear_ros.core.batch import sweep as solve_batch
+        from planet_gear_ros.core.modal.batch import sweep as solve_batch
         indices, columns = self.chunk(number)
         result = solve_batch(columns, base=self.base)
         # Names as objects: the empty name of a valid row pickles once, not 100 bytes a row.

@@ -40,11 +40,11 @@ from scipy.special import ndtri
 
 from planet_gear_ros.core.design.sensitivity import checked_names
 from planet_gear_ros.core.design.sweep import uniform_stream
+from planet_gear_ros.core.modal.spectrum import solve, UnstableError
 from planet_gear_ros.core.operation.campbell import analyse, frequencies_at_speed
 from planet_gear_ros.core.operation.gearing import Gearing
 from planet_gear_ros.core.operation.resonance import OK
 from planet_gear_ros.core.schema import ParameterError
-from planet_gear_ros.core.spectrum import solve, UnstableError
 
 DISTRIBUTIONS = ('normal', 'uniform', 'lognormal')
 #: The parameter that ``planet_support_scale`` scales, by formulation (model) name.

@@ -38,9 +38,9 @@ import numpy as np
 from planet_gear_ros.core.forced.excitation import (assembly_warnings, check_damping,
                                                     mesh_excitation)
 from planet_gear_ros.core.forced.participation import participation
-from planet_gear_ros.core.gyroscopic import spectrum_at_speed
+from planet_gear_ros.core.modal.at_speed import spectrum_at_speed
+from planet_gear_ros.core.modal.spectrum import modal_analysis
 from planet_gear_ros.core.operation.gearing import Gearing, TWO_PI
-from planet_gear_ros.core.spectrum import modal_analysis
 
 #: Samples of one mesh period per harmonic for the extremes of f(t), before Newton.
 SAMPLES_PER_HARMONIC = 32

@@ -210,7 +210,7 @@ class Formulation:
     config_file = 'gearbox.yaml'
     #: Gearbox parameters that set an operating speed rather than the model
     #: at rest (e.g. ``carrier_speed``): not swept by ``core.sweep``, which
-    #: solves at rest; ``core.gyroscopic`` reads them.
+    #: solves at rest; ``core.modal.at_speed`` reads them.
     speed_parameters = ()
     #: Optional fast solver: a module or object with
     #: ``cyclic_eigenvalues(values)`` (ω² of one equally spaced
@@ -273,7 +273,7 @@ class Formulation:
         """
         K̃, K̃_Ω and G̃ per symmetry block in closed form, or None (the default).
 
-        For :class:`~planet_gear_ros.core.speed_blocks.SpeedProblem`: a list
+        For :class:`~planet_gear_ros.core.modal.speed_problem.SpeedProblem`: a list
         of ``(columns, stiffness, centripetal, gyroscopic, structured)``, the
         block's columns of :meth:`symmetry_coordinates` (an index array or a
         slice), the projections of M^-½ K M^-½, M^-½ K_Ω M^-½ and M^-½ G M^-½

@@ -118,7 +118,7 @@ def block_matrices(parameters):
     Return the symmetry blocks of K̃ for one equally spaced configuration.
 
     For checking the closed forms against Bᵀ K̃ B of
-    :func:`~planet_gear_ros.core.spectrum.symmetry_basis`: same coordinate
+    :func:`~planet_gear_ros.core.modal.spectrum.symmetry_basis`: same coordinate
     order and signs, except that its second k = 1 block (sun x) equals
     D ``translation`` D with D = diag(1, 1, -1, -1).
 

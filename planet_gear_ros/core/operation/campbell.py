@@ -21,7 +21,7 @@ Two kinds of spectra, one code path (:mod:`.resonance` takes both):
   (S, n), crossings found on the grid and refined on the model itself.
 
 **Unstable speeds.** Where the range reaches a speed at which the model is
-unstable (flutter or divergence, :class:`~.gyroscopic.UnstableAtSpeedError`),
+unstable (flutter or divergence, :class:`~.speed_problem.UnstableAtSpeedError`),
 the analysis stops there: the first unstable speed is bracketed on the grid
 and bisected (:data:`LIMIT_TOLERANCE`), named with its kind in
 :attr:`Operation.stability_limit`, and every result (critical speeds,
@@ -32,11 +32,12 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core import gyroscopic
+from planet_gear_ros.core.modal import at_speed
+from planet_gear_ros.core.modal.spectrum import modal_analysis
+from planet_gear_ros.core.modal.speed_problem import UnstableAtSpeedError
 from planet_gear_ros.core.operation.gearing import (Gearing, is_equally_spaced, MODE_CLASSES,
                                                     Phasing, TWO_PI)
 from planet_gear_ros.core.operation.resonance import critical_speeds, MarginTable
-from planet_gear_ros.core.spectrum import modal_analysis
 
 RPM_PER_RAD_S = 60.0 / TWO_PI
 #: Relative width of the bracket in which the first unstable speed is bisected.
@@ -65,7 +66,7 @@ class StabilityLimit:
     dominant_dof : str
         The coordinate that moves most in it.
     message : str
-        The core's sentence about it (:class:`~.gyroscopic.UnstableAtSpeedError`).
+        The core's sentence about it (:class:`~.speed_problem.UnstableAtSpeedError`).
 
     """
 
@@ -129,7 +130,7 @@ def frequencies_at_speed(parameters, carrier_speeds, spectrum=None):
 
         Shape (S, n) for a formulation whose carrier speed enters the model
         (M q'' + Ω_c G q' + (K - Ω_c² K_Ω) q = 0): one row per speed, from
-        :func:`~planet_gear_ros.core.gyroscopic.frequencies_at_speed`, with
+        :func:`~planet_gear_ros.core.modal.at_speed.frequencies_at_speed`, with
         the class and wave number of each frequency's symmetry block (the
         rigid motions constrained out at speed are ``'rigid'``, at 0 Hz;
         merged blocks are ``mixed``). A row is NaN where the gearbox is
@@ -138,7 +139,7 @@ def frequencies_at_speed(parameters, carrier_speeds, spectrum=None):
     """
     form = parameters.formulation
     if form.speed_dependent(parameters):
-        frequencies, codes, waves = gyroscopic.frequencies_at_speed(
+        frequencies, codes, waves = at_speed.frequencies_at_speed(
             parameters, carrier_speeds, classes=True)
         names = np.array(MODE_CLASSES + ('rigid',))
         # Codes: 0..2 a class, -2 a rigid motion, -1 or -3 merged/unstable.
@@ -336,12 +337,12 @@ def stability_limit(parameters, stable, unstable, carrier_ratio):
         final bracket (width :data:`LIMIT_TOLERANCE` relative).
 
     """
-    problem = gyroscopic.speed_problem(parameters)
+    problem = at_speed.speed_problem(parameters)
 
     def error_at(speed):
         try:
             problem.solve(carrier_ratio * speed, modes=False)
-        except gyroscopic.UnstableAtSpeedError as error:
+        except UnstableAtSpeedError as error:
             return error
         return None
     error = error_at(unstable)

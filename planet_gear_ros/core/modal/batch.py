@@ -12,8 +12,8 @@ for one configuration (``cyclic_eigenvalues``) and vectorised over a batch
 the full mass-weighted K̃ = M^-½ K M^-½.
 
 The rule for rigid and unstable modes is the one of
-:func:`~planet_gear_ros.core.spectrum.solve`: with the rounding bound τ of
-:func:`~planet_gear_ros.core.spectrum.zero_threshold` (n and max|ω²| of the
+:func:`~planet_gear_ros.core.modal.spectrum.solve`: with the rounding bound τ of
+:func:`~planet_gear_ros.core.modal.spectrum.zero_threshold` (n and max|ω²| of the
 configuration), |ω²| ≤ τ is reported as exactly 0 Hz and ω² < -τ makes the
 configuration unstable; the general path deflates the rigid rotation as
 ``solve`` does.
@@ -23,11 +23,10 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.formulations import DEFAULT_MODEL, formulation
+from planet_gear_ros.core.formulations import CLASSES, DEFAULT_MODEL, formulation
+from planet_gear_ros.core.modal.spectrum import cluster_runs, model_eigen, solve, zero_threshold
 from planet_gear_ros.core.parameters import Parameters, specs_of
 from planet_gear_ros.core.schema import ParameterError
-from planet_gear_ros.core.spectrum import (CLASSES, cluster_runs, model_eigen, solve,
-                                           zero_threshold)
 
 TWO_PI = 2 * np.pi
 #: Class code in :attr:`Sweep.classes` where no class is given (padding,
@@ -44,7 +43,7 @@ def sweepable(model=None):
     Every numeric gearbox parameter except ``planet_angles_deg`` (a per-row
     array; give it in ``base``) and the formulation's speed parameters
     (``carrier_speed``: a sweep solves at rest; frequencies over speed are
-    :func:`~planet_gear_ros.core.gyroscopic.frequencies_at_speed`).
+    :func:`~planet_gear_ros.core.modal.at_speed.frequencies_at_speed`).
     """
     specs = specs_of() if model is None else specs_of(model)
     speeds = formulation(DEFAULT_MODEL if model is None else model).speed_parameters
@@ -83,7 +82,7 @@ def frequencies(parameters):
     Raises
     ------
     UnstableError
-        As :func:`~planet_gear_ros.core.spectrum.solve` raises it (the error,
+        As :func:`~planet_gear_ros.core.modal.spectrum.solve` raises it (the error,
         with its modes, comes from that function).
 
     """
@@ -113,7 +112,7 @@ class Sweep:
         ω² in (rad/s)², ascending, near-zero ones clamped to 0, NaN padded;
         unstable rows keep their negative values (NaN for invalid rows).
     classes : ndarray of int8, shape (B, n_max), or None
-        Index into :data:`~planet_gear_ros.core.spectrum.CLASSES` of each
+        Index into :data:`~planet_gear_ros.core.modal.spectrum.CLASSES` of each
         frequency (0 rotational: k = 0, 1 translational: k = 1, 2 planet:
         k ≥ 2), :data:`NO_CLASS` for padding, invalid or unstable rows and
         rows of the general path. Within a multiple eigenvalue the order is

@@ -30,7 +30,7 @@ pair): 1.5 % apart at Ω = 3000 rad/s for N = 4 in the 1999 example.
 :func:`unconstrained_frequencies` (CLI ``spectrum --unconstrained``) solves
 the papers' equation as printed, the divergent pair included.
 
-**Stability.** Per symmetry block (:mod:`.speed_blocks`): positive
+**Stability.** Per symmetry block (:mod:`.speed_problem`): positive
 definite K̃(Ω) is stable for any G (Thomson-Tait); otherwise divergence or
 flutter raises :class:`UnstableAtSpeedError`, naming the speed, unless the
 gyroscopic terms stabilise the block.
@@ -45,12 +45,12 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.batch import frequencies
 from planet_gear_ros.core.formulations import CLASSES
-from planet_gear_ros.core.speed_blocks import (SpeedProblem, STABILITY_TOLERANCE, TWO_PI,
-                                               UnstableAtSpeedError, within_blocks)
-from planet_gear_ros.core.spectrum import (_cluster_basis, _shares, _wave_numbers, Cluster,
-                                           cluster_runs, PURE_CLASS_FRACTION, Spectrum)
+from planet_gear_ros.core.modal.batch import frequencies
+from planet_gear_ros.core.modal.spectrum import (_cluster_basis, _shares, _wave_numbers, Cluster,
+                                                 cluster_runs, PURE_CLASS_FRACTION, Spectrum)
+from planet_gear_ros.core.modal.speed_problem import (SpeedProblem, STABILITY_TOLERANCE, TWO_PI,
+                                                      UnstableAtSpeedError, within_blocks)
 
 _CLASS_NAMES = np.array(CLASSES + ('mixed', 'rigid'))
 

@@ -7,7 +7,7 @@ The quadratic eigenproblem at carrier speed, solved per symmetry block.
 model in mass-weighted coordinates z = M^½ q, split into the blocks of the
 formulation's symmetry coordinates (class and cyclic wave number), merged
 where a matrix or a rigid motion couples them, with the rigid motions
-constrained out (:mod:`~planet_gear_ros.core.gyroscopic` says why).
+constrained out (:mod:`~planet_gear_ros.core.modal.at_speed` says why).
 
 Where a block's K̃(Ω) = L Lᴴ is positive definite it is stable for any G
 (Thomson-Tait): with w = (Lᴴ z, z') the equation is w' = A w,
@@ -27,7 +27,7 @@ import functools
 
 import numpy as np
 
-from planet_gear_ros.core.spectrum import UnstableError
+from planet_gear_ros.core.modal.spectrum import UnstableError
 
 STABILITY_TOLERANCE = 1e-8
 #: Couplings between symmetry blocks below this share of a matrix's largest
@@ -44,7 +44,7 @@ class UnstableAtSpeedError(UnstableError):
     """
     The free motion grows at this carrier speed (divergence or flutter).
 
-    A :class:`~planet_gear_ros.core.spectrum.UnstableError`, so whoever
+    A :class:`~planet_gear_ros.core.modal.spectrum.UnstableError`, so whoever
     handles the instability at rest handles this one too.
 
     Attributes

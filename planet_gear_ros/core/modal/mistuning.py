@@ -4,7 +4,7 @@
 Mistuning: how slightly different planet pins split the multiple eigenvalues.
 
 The paper's way to give each of a cluster's modes a shape of its own; the
-tuned gearbox's cluster bases (:mod:`~planet_gear_ros.core.spectrum`) do
+tuned gearbox's cluster bases (:mod:`~planet_gear_ros.core.modal.spectrum`) do
 that without changing the gearbox.
 """
 
@@ -12,7 +12,7 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.spectrum import Cluster, modal_analysis, solve
+from planet_gear_ros.core.modal.spectrum import Cluster, modal_analysis, solve
 
 
 @dataclasses.dataclass(frozen=True)
