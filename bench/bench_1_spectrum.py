@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg
 
 from planet_gear_ros.core import frequencies, Parameters, modal_analysis
-from planet_gear_ros.core.modal.spectrum import zero_threshold
+from planet_gear_ros.core.modal.modes import zero_threshold
 
 import timing
 

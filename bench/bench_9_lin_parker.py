@@ -32,7 +32,7 @@ import scipy.linalg
 from planet_gear_ros.core import (frequencies, modal_analysis, Parameters, spectrum_at_speed,
                                   sweep)
 from planet_gear_ros.core.modal.at_speed import speed_problem
-from planet_gear_ros.core.modal.spectrum import zero_threshold
+from planet_gear_ros.core.modal.modes import zero_threshold
 
 import timing
 

@@ -13,7 +13,7 @@ from planet_gear_ros.core import (frequencies, modal_analysis, ParameterError, P
 from planet_gear_ros.core.formulations import CLASSES
 from planet_gear_ros.core.formulations.pust_pesek_radolfova_fast_path import block_matrices
 from planet_gear_ros.core.modal.batch import CHUNK, NO_CLASS, SWEEPABLE
-from planet_gear_ros.core.modal.spectrum import zero_threshold
+from planet_gear_ros.core.modal.modes import zero_threshold
 
 
 def _random_columns(rng, size, counts=(3, 9)):

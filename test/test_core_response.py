@@ -9,7 +9,7 @@ import scipy.linalg
 
 from planet_gear_ros.core import (Excitation, iter_response, modal_analysis, ParameterError,
                                   Parameters, sampling, simulate)
-from planet_gear_ros.core.modal.spectrum import zero_threshold
+from planet_gear_ros.core.modal.modes import zero_threshold
 from planet_gear_ros.core.response import (aliasing_warnings, check_response, damping_matrix,
                                            excitation, MAX_RESPONSE_SAMPLES, response_plan,
                                            sampling_note)

@@ -10,7 +10,8 @@ import scipy.linalg
 
 from planet_gear_ros.core import modal_analysis, mistune, Parameters, solve, UnstableError
 from planet_gear_ros.core.formulations.pust_pesek_radolfova import planet_wing_radial
-from planet_gear_ros.core.modal.spectrum import mass_weighted_stiffness, zero_threshold
+from planet_gear_ros.core.modal.modes import zero_threshold
+from planet_gear_ros.core.modal.spectrum import mass_weighted_stiffness
 
 EPS = np.finfo(float).eps
 

@@ -15,7 +15,7 @@ from planet_gear_ros.core import frequencies, mistune, modal_analysis, Parameter
 from planet_gear_ros.core.formulations import CLASSES, lin_parker_fast_path as fast_path
 from planet_gear_ros.core.formulations.lin_parker_speed_blocks import block_matrices
 from planet_gear_ros.core.modal.batch import sweepable
-from planet_gear_ros.core.modal.spectrum import zero_threshold
+from planet_gear_ros.core.modal.modes import zero_threshold
 
 STIFFNESSES = ('sun_mesh_stiffness', 'ring_mesh_stiffness', 'planet_bearing_stiffness',
                'carrier_bearing_stiffness', 'ring_bearing_stiffness', 'sun_bearing_stiffness',

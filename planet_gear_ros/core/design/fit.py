@@ -42,7 +42,7 @@ from scipy.optimize import least_squares, linear_sum_assignment
 from planet_gear_ros.core.design.fit_result import build_result
 from planet_gear_ros.core.design.sensitivity import checked_names, eigen_data, tabulate
 from planet_gear_ros.core.modal.batch import sweep
-from planet_gear_ros.core.modal.spectrum import cluster_runs
+from planet_gear_ros.core.modal.modes import cluster_runs
 from planet_gear_ros.core.schema import ParameterError
 
 #: Assignment cost (a squared relative residual: 10 %) of each further member

@@ -51,7 +51,8 @@ import math
 
 import numpy as np
 
-from planet_gear_ros.core.modal.spectrum import cluster_runs, model_eigen, solve, zero_threshold
+from planet_gear_ros.core.modal.modes import cluster_runs, zero_threshold
+from planet_gear_ros.core.modal.spectrum import model_eigen, solve
 from planet_gear_ros.core.schema import ParameterError
 
 #: Relative size (to the largest |∂λ/∂p| of the parameter) up to which the

@@ -35,7 +35,7 @@ definite K̃(Ω) is stable for any G (Thomson-Tait); otherwise divergence or
 flutter raises :class:`UnstableAtSpeedError`, naming the speed, unless the
 gyroscopic terms stabilise the block.
 
-**Modes.** φᴴ M φ = 1. Each cluster (the rule of ``spectrum.cluster_runs``
+**Modes.** φᴴ M φ = 1. Each cluster (the rule of ``modes.cluster_runs``
 on ω²) gets a basis that does not depend on LAPACK's choice, as at rest:
 its eigenprojector applied to the symmetry coordinates in order, so each
 mode's component along its probe is real and positive.
@@ -47,8 +47,10 @@ import numpy as np
 
 from planet_gear_ros.core.formulations import CLASSES
 from planet_gear_ros.core.modal.batch import frequencies
-from planet_gear_ros.core.modal.spectrum import (_cluster_basis, _shares, _wave_numbers, Cluster,
-                                                 cluster_runs, PURE_CLASS_FRACTION, Spectrum)
+from planet_gear_ros.core.modal.modes import (Cluster, cluster_basis, cluster_runs,
+                                              mode_wave_numbers, PURE_CLASS_FRACTION,
+                                              symmetry_shares)
+from planet_gear_ros.core.modal.spectrum import Spectrum
 from planet_gear_ros.core.modal.speed_problem import (SpeedProblem, STABILITY_TOLERANCE, TWO_PI,
                                                       UnstableAtSpeedError, within_blocks)
 
@@ -169,7 +171,7 @@ def spectrum_at_speed(parameters, speed=None, problem=None):
     components = (probes.T @ z.view(float)).view(complex)
     magnitude = np.abs(components)
     # Single modes: the phase that makes the component along the first
-    # (within 1e-6) largest probe real and positive, as _cluster_basis does;
+    # (within 1e-6) largest probe real and positive, as cluster_basis does;
     # the probes are a full orthonormal basis, so they also give the norm.
     pick = np.argmax(magnitude >= (1 - 1e-6) * magnitude.max(axis=0), axis=0)
     columns = np.arange(len(pick))
@@ -181,10 +183,10 @@ def spectrum_at_speed(parameters, speed=None, problem=None):
     for start, stop in runs:
         if stop - start > 1:
             omega[start:stop] = omega[start:stop].mean()
-            z[:, start:stop] = _cluster_basis(np.linalg.qr(z[:, start:stop])[0], probes)
+            z[:, start:stop] = cluster_basis(np.linalg.qr(z[:, start:stop])[0], probes)
             share[:, start:stop] = np.abs(probes.T @ z[:, start:stop]) ** 2
     frequencies_hz = omega / TWO_PI
-    fractions, wave_shares = _shares(share, probe_class, probe_wave)
+    fractions, wave_shares = symmetry_shares(share, probe_class, probe_wave)
     best = np.argmax(fractions, axis=1)
     mixed = fractions[columns, best] < PURE_CLASS_FRACTION
     best[mixed] = len(CLASSES)
@@ -196,7 +198,7 @@ def spectrum_at_speed(parameters, speed=None, problem=None):
     clusters = Cluster.of_runs(runs, [listed[start] for start, _ in runs], classes)
     z *= problem.scale[:, None]
     return SpeedSpectrum(speed, frequencies_hz, 1j * omega, z, clusters, classes, fractions,
-                         _wave_numbers(wave_shares, mixed), model.dof_labels,
+                         mode_wave_numbers(wave_shares, mixed), model.dof_labels,
                          model.mass_diagonal, problem.rigid.shape[1])
 
 

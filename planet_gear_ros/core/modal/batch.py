@@ -13,7 +13,7 @@ the full mass-weighted K̃ = M^-½ K M^-½.
 
 The rule for rigid and unstable modes is the one of
 :func:`~planet_gear_ros.core.modal.spectrum.solve`: with the rounding bound τ of
-:func:`~planet_gear_ros.core.modal.spectrum.zero_threshold` (n and max|ω²| of the
+:func:`~planet_gear_ros.core.modal.modes.zero_threshold` (n and max|ω²| of the
 configuration), |ω²| ≤ τ is reported as exactly 0 Hz and ω² < -τ makes the
 configuration unstable; the general path deflates the rigid rotation as
 ``solve`` does.
@@ -24,7 +24,8 @@ import dataclasses
 import numpy as np
 
 from planet_gear_ros.core.formulations import CLASSES, DEFAULT_MODEL, formulation
-from planet_gear_ros.core.modal.spectrum import cluster_runs, model_eigen, solve, zero_threshold
+from planet_gear_ros.core.modal.modes import cluster_runs, zero_threshold
+from planet_gear_ros.core.modal.spectrum import model_eigen, solve
 from planet_gear_ros.core.parameters import Parameters, specs_of
 from planet_gear_ros.core.schema import ParameterError
 
@@ -112,7 +113,7 @@ class Sweep:
         ω² in (rad/s)², ascending, near-zero ones clamped to 0, NaN padded;
         unstable rows keep their negative values (NaN for invalid rows).
     classes : ndarray of int8, shape (B, n_max), or None
-        Index into :data:`~planet_gear_ros.core.modal.spectrum.CLASSES` of each
+        Index into :data:`~planet_gear_ros.core.formulations.base.CLASSES` of each
         frequency (0 rotational: k = 0, 1 translational: k = 1, 2 planet:
         k ≥ 2), :data:`NO_CLASS` for padding, invalid or unstable rows and
         rows of the general path. Within a multiple eigenvalue the order is
@@ -123,7 +124,7 @@ class Sweep:
     dof_count : ndarray of int, shape (B,)
         n: the number of valid entries of a stable row.
     stable : ndarray of bool, shape (B,)
-        Valid and no eigenvalue below -τ (``spectrum.zero_threshold``).
+        Valid and no eigenvalue below -τ (``modes.zero_threshold``).
     valid : ndarray of bool, shape (B,)
         The row is a valid parameter set.
     invalid_parameter : ndarray of str, shape (B,)
@@ -184,7 +185,7 @@ class Sweep:
 
     def clusters(self, row):
         """
-        Return the multiple eigenvalues of a stable row (rule of spectrum.solve).
+        Return the multiple eigenvalues of a stable row (rule of modes.cluster_runs).
 
         Parameters
         ----------

@@ -12,7 +12,8 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.modal.spectrum import Cluster, modal_analysis, solve
+from planet_gear_ros.core.modal.modes import Cluster
+from planet_gear_ros.core.modal.spectrum import modal_analysis, solve
 
 
 @dataclasses.dataclass(frozen=True)
