@@ -31,8 +31,9 @@ and is solved once. Timed in the same run, interleaved:
 import numpy as np
 
 from planet_gear_ros.core import modal_analysis, Parameters
-from planet_gear_ros.core.operation.campbell import analyse, SpeedSpectra
+from planet_gear_ros.core.operation.campbell import SpeedSpectra
 from planet_gear_ros.core.revision import compute_revision, solve_revision
+from planet_gear_ros.core.revision.operation import analyse
 from planet_gear_ros.ros.messages import frequencies_message, modes_message
 
 import timing

@@ -10,8 +10,9 @@ import sys
 
 import numpy as np
 from planet_gear_ros.core import modal_analysis, Parameters
-from planet_gear_ros.core.operation.campbell import analyse, SpeedSpectra
+from planet_gear_ros.core.operation.campbell import SpeedSpectra
 from planet_gear_ros.core.revision import compute_revision
+from planet_gear_ros.core.revision.operation import analyse
 import pytest
 from rrd_reader import entity_paths, read_rows
 

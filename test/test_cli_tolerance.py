@@ -13,9 +13,10 @@ from planet_gear_ros.core import ParameterError, Parameters
 from planet_gear_ros.core.design import distributed, tolerance
 from planet_gear_ros.core.design.tolerance_summary import QUANTILES, summarise
 from planet_gear_ros.core.modal.spectrum import modal_analysis, solve
-from planet_gear_ros.core.operation.campbell import analyse, frequencies_at_speed
+from planet_gear_ros.core.operation.campbell import speed_spectra
 from planet_gear_ros.core.operation.gearing import Gearing
 from planet_gear_ros.core.operation.resonance import WARN
+from planet_gear_ros.core.revision.operation import analyse
 import pyarrow.parquet as pq
 import pytest
 from rrd_reader import entity_paths, read_rows, read_static, tensor_values
@@ -145,7 +146,7 @@ def test_lin_parker_at_speed_is_its_spectrum_at_speed():
         p = base.replace(planet_mass=float(chunk.values['planet_mass'][i]))
         carrier = Gearing.from_values(p).ratios.carrier * 200.0
         np.testing.assert_allclose(chunk.frequencies_at_speed_hz[i],
-                                   frequencies_at_speed(p, [carrier]).frequencies_hz[0],
+                                   speed_spectra(p, [carrier]).frequencies_hz[0],
                                    rtol=1e-12)
         assert not np.allclose(chunk.frequencies_at_speed_hz[i], chunk.frequencies_hz[i])
     with pytest.raises(ParameterError, match='per-planet tolerances are not supported for '

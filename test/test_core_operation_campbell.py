@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from planet_gear_ros.core import modal_analysis, Parameters
-from planet_gear_ros.core.operation.campbell import (analyse, frequencies_at_speed,
-                                                     SpeedSpectra)
+from planet_gear_ros.core.operation.campbell import speed_spectra, SpeedSpectra
 from planet_gear_ros.core.operation.resonance import OK, SpeedError
 from planet_gear_ros.core.revision import compute_revision
+from planet_gear_ros.core.revision.operation import analyse
 
 TWO_PI = 2 * math.pi
 
@@ -97,7 +97,7 @@ def test_unequal_spacing_suppresses_nothing():
 
 
 def test_rest_spectrum_holds_at_every_speed_without_gyroscopic_terms(paper):
-    spectra = frequencies_at_speed(Parameters(), np.array([0.0, 100.0, 600.0]))
+    spectra = speed_spectra(Parameters(), np.array([0.0, 100.0, 600.0]))
     assert not spectra.speed_dependent
     np.testing.assert_allclose(spectra.frequencies_hz, paper.spectrum.frequencies_hz,
                                rtol=1e-12, atol=1e-9)
@@ -109,7 +109,7 @@ def test_speed_dependent_formulation_gets_its_spectra_at_each_speed():
     from planet_gear_ros.core.modal import at_speed
     p = Parameters(model='lin_parker')
     speeds = np.array([0.0, 50.0, 200.0])
-    spectra = frequencies_at_speed(p, speeds)
+    spectra = speed_spectra(p, speeds)
     assert spectra.speed_dependent and spectra.frequencies_hz.shape[0] == len(speeds)
     np.testing.assert_array_equal(spectra.frequencies_hz,
                                   at_speed.frequencies_at_speed(p, speeds))

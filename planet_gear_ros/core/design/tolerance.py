@@ -41,9 +41,10 @@ from scipy.special import ndtri
 from planet_gear_ros.core.design.sensitivity import checked_names
 from planet_gear_ros.core.design.sweep import uniform_stream
 from planet_gear_ros.core.modal.spectrum import solve, UnstableError
-from planet_gear_ros.core.operation.campbell import analyse, frequencies_at_speed
+from planet_gear_ros.core.operation.campbell import speed_spectra
 from planet_gear_ros.core.operation.gearing import Gearing
 from planet_gear_ros.core.operation.resonance import OK
+from planet_gear_ros.core.revision.operation import analyse
 from planet_gear_ros.core.schema import ParameterError
 
 DISTRIBUTIONS = ('normal', 'uniform', 'lognormal')
@@ -316,7 +317,7 @@ def evaluate(job, values):
     at_speed, level = spectrum.frequencies_hz, OK
     if job.speed is not None:
         carrier = Gearing.from_values(parameters).ratios.carrier * job.speed
-        at_speed = np.asarray(frequencies_at_speed(parameters, np.array([carrier]), spectrum)
+        at_speed = np.asarray(speed_spectra(parameters, np.array([carrier]), spectrum)
                               .frequencies_hz, dtype=float).reshape(-1, len(at_speed))[0]
         level = operation.margins.margin(job.speed, '--speed').level
     return True, '', spectrum.frequencies_hz, at_speed, in_range, level

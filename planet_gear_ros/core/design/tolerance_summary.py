@@ -35,8 +35,8 @@ import numpy as np
 from planet_gear_ros.core.design.sensitivity import sensitivities
 from planet_gear_ros.core.design.tolerance import excited_critical_speeds
 from planet_gear_ros.core.modal.spectrum import modal_analysis
-from planet_gear_ros.core.operation.campbell import analyse
 from planet_gear_ros.core.operation.resonance import critical_speeds, ERROR, WARN
+from planet_gear_ros.core.revision.operation import analyse
 
 QUANTILES = (0.01, 0.05, 0.5, 0.95, 0.99)
 #: Share of the Monte Carlo's 5-95 % width beyond which the linear estimate fails.

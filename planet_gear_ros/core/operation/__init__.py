@@ -10,8 +10,11 @@ The gearbox in operation: mesh excitation, critical speeds, live margins.
   spectra;
 * :mod:`.diagnostics` — what /diagnostics and ``critical_speeds`` say, as
   plain Python;
-* :mod:`.campbell` — the per-revision analysis (:func:`~.campbell.analyse`)
-  and its Campbell data.
+* :mod:`.campbell` — the natural frequencies over the speed grid
+  (:func:`~.campbell.speed_spectra`) and the Campbell data.
+
+The analysis of one revision that uses them is
+:func:`planet_gear_ros.core.revision.operation.analyse`.
 
 No re-exports here: :mod:`planet_gear_ros.core.parameters` imports
 :mod:`.gearing` for the schema, and :mod:`.campbell` imports the solvers,

@@ -1,15 +1,13 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-The gearbox in operation, once per revision: critical speeds, margins, Campbell data.
+The Campbell diagram as data: natural frequencies over speed, harmonic lines.
 
-:func:`analyse` is what :func:`~planet_gear_ros.core.revision.compute_revision`
-adds to a revision: the input speeds ``linspace(0, max_input_speed,
-campbell_speed_count)`` (rad/s of the driven member), the natural
-frequencies over them (:func:`frequencies_at_speed`), the critical speeds of
-harmonics 1..``mesh_harmonics`` with their phasing, the
-:class:`~.resonance.MarginTable` that answers live speed samples without an
-eigensolve, and the :class:`Campbell` data (CLI ``campbell --json``, Rerun).
+:func:`speed_spectra` gives the natural frequencies of a parameter set at
+the carrier speeds of a grid, with the class and cyclic wave number of each;
+:class:`Campbell` holds them beside the mesh harmonic lines and the critical
+speeds (CLI ``campbell --json``, Rerun). The analysis of one revision that
+builds them is :func:`~planet_gear_ros.core.revision.operation.analyse`.
 
 Two kinds of spectra, one code path (:mod:`.resonance` takes both):
 
@@ -19,13 +17,6 @@ Two kinds of spectra, one code path (:mod:`.resonance` takes both):
 * **speed-dependent** (the carrier turns and the formulation has G or K_Ω):
   frequencies per carrier speed Ω_c = (Ω_c / Ω) Ω of the grid, shape
   (S, n), crossings found on the grid and refined on the model itself.
-
-**Unstable speeds.** Where the range reaches a speed at which the model is
-unstable (flutter or divergence, :class:`~.speed_problem.UnstableAtSpeedError`),
-the analysis stops there: the first unstable speed is bracketed on the grid
-and bisected (:data:`LIMIT_TOLERANCE`), named with its kind in
-:attr:`Operation.stability_limit`, and every result (critical speeds,
-margins, Campbell data) covers [0, the last stable speed] only.
 """
 
 import dataclasses
@@ -34,14 +25,9 @@ import numpy as np
 
 from planet_gear_ros.core.modal import at_speed
 from planet_gear_ros.core.modal.spectrum import modal_analysis
-from planet_gear_ros.core.modal.speed_problem import UnstableAtSpeedError
-from planet_gear_ros.core.operation.gearing import (Gearing, is_equally_spaced, MODE_CLASSES,
-                                                    Phasing, TWO_PI)
-from planet_gear_ros.core.operation.resonance import critical_speeds, MarginTable
+from planet_gear_ros.core.operation.gearing import MODE_CLASSES, TWO_PI
 
 RPM_PER_RAD_S = 60.0 / TWO_PI
-#: Relative width of the bracket in which the first unstable speed is bisected.
-LIMIT_TOLERANCE = 1e-6
 
 
 @dataclasses.dataclass(frozen=True)
@@ -52,7 +38,8 @@ class StabilityLimit:
     Attributes
     ----------
     speed : float
-        First unstable input speed in rad/s (within :data:`LIMIT_TOLERANCE`).
+        First unstable input speed in rad/s (within
+        :data:`~planet_gear_ros.core.revision.operation.LIMIT_TOLERANCE`).
     stable_speed : float
         The last stable input speed found below it, rad/s: the end of every
         result of the analysis.
@@ -108,7 +95,7 @@ class SpeedSpectra:
         return np.ndim(self.frequencies_hz) == 2
 
 
-def frequencies_at_speed(parameters, carrier_speeds, spectrum=None):
+def speed_spectra(parameters, carrier_speeds, spectrum=None):
     """
     Return the :class:`SpeedSpectra` of ``parameters`` at the carrier speeds Ω_c.
 
@@ -233,140 +220,3 @@ def campbell_data(speeds, frequencies_hz, mesh_hz_per_rad_s, harmonics, records,
     return Campbell(speeds, np.broadcast_to(freqs, shape), np.broadcast_to(classes, shape),
                     tuple(int(k) for k in harmonics), float(mesh_hz_per_rad_s), tuple(records),
                     freqs.ndim == 2, stability_limit, int(rigid_count))
-
-
-@dataclasses.dataclass(frozen=True)
-class Operation:
-    """
-    What a revision knows about the gearbox in operation (:func:`analyse`).
-
-    Attributes
-    ----------
-    gearing : Gearing
-        Tooth counts, held and driven member; ``gearing.mesh_hz_per_rad_s``.
-    phasing : Phasing
-        Which wave numbers each mesh harmonic excites.
-    critical_speeds : tuple of CriticalSpeed
-        Sorted by speed, excited and suppressed ones.
-    margins : MarginTable
-        ``margins.margin(speed_rad_s, source)`` for every speed sample:
-        returns a :class:`~.resonance.Margin`, raises
-        :class:`~.resonance.SpeedError` for a refused sample.
-    campbell : Campbell
-        The Campbell data.
-    stability_limit : StabilityLimit or None
-        The first unstable speed of [0, max_input_speed], None if there is
-        none; every other field covers [0, ``stability_limit.stable_speed``].
-
-    """
-
-    gearing: Gearing
-    phasing: Phasing
-    critical_speeds: tuple
-    margins: MarginTable
-    campbell: Campbell
-    stability_limit: StabilityLimit = None
-
-
-def analyse(parameters, spectrum, solver=frequencies_at_speed):
-    """
-    Compute the :class:`Operation` of ``parameters``, whose spectrum at rest is ``spectrum``.
-
-    Parameters
-    ----------
-    parameters : Parameters
-        Validated parameter set (``operation`` group and the gearbox).
-    spectrum : Spectrum
-        Its spectrum at rest (reused, not solved again, when it holds at
-        every speed).
-    solver : callable
-        ``solver(parameters, carrier_speeds, spectrum) -> SpeedSpectra``,
-        :func:`frequencies_at_speed` unless a test gives its own.
-
-    Returns
-    -------
-    Operation
-
-    """
-    v = parameters
-    gearing = Gearing.from_values(v)
-    c = gearing.mesh_hz_per_rad_s
-    speeds = np.linspace(0.0, v.max_input_speed, v.campbell_speed_count)
-    harmonics = tuple(range(1, v.mesh_harmonics + 1))
-    carrier_ratio = gearing.ratios.carrier
-    spectra = solver(v, carrier_ratio * speeds, spectrum)
-    limit = None
-    if spectra.speed_dependent:
-        unstable = np.flatnonzero(np.isnan(spectra.frequencies_hz).any(axis=1))
-        if len(unstable):
-            limit = stability_limit(v, speeds[unstable[0] - 1], speeds[unstable[0]],
-                                    carrier_ratio)
-            speeds, spectra = _stable_part(v, speeds[:unstable[0]], limit.stable_speed,
-                                           spectra, unstable[0], carrier_ratio, solver,
-                                           spectrum)
-
-    def exact(speed):
-        return solver(v, np.array([carrier_ratio * speed]), spectrum).frequencies_hz[0]
-    phasing = Phasing(v.sun_teeth, v.ring_teeth, v.planet_count,
-                      is_equally_spaced(v.formulation.angles_rad(v)))
-    arguments = (speeds, spectra.frequencies_hz, c, harmonics, spectra.classes,
-                 spectra.wave_numbers, phasing)
-    # Speed-dependent roots are refined on the model itself, not its interpolant.
-    records = critical_speeds(*arguments,
-                              frequencies_at=exact if spectra.speed_dependent else None)
-    margins = MarginTable(*arguments, warn_percent=v.margin_warn_percent,
-                          error_percent=v.margin_error_percent,
-                          max_speed=v.max_input_speed if limit is None else limit.stable_speed,
-                          hysteresis_percent=v.margin_hysteresis_percent,
-                          unstable=None if limit is None else limit.summary)
-    rigid = int(np.sum(spectra.classes == 'rigid') // max(len(speeds), 1)
-                if spectra.speed_dependent else 0)
-    return Operation(gearing, phasing, records, margins,
-                     campbell_data(speeds, spectra.frequencies_hz, c, harmonics, records,
-                                   spectra.classes, limit, rigid), limit)
-
-
-def stability_limit(parameters, stable, unstable, carrier_ratio):
-    """
-    Bisect the first unstable input speed between a stable and an unstable one (rad/s).
-
-    Returns
-    -------
-    StabilityLimit
-        Its kind and eigenvalue from the model at the unstable end of the
-        final bracket (width :data:`LIMIT_TOLERANCE` relative).
-
-    """
-    problem = at_speed.speed_problem(parameters)
-
-    def error_at(speed):
-        try:
-            problem.solve(carrier_ratio * speed, modes=False)
-        except UnstableAtSpeedError as error:
-            return error
-        return None
-    error = error_at(unstable)
-    while unstable - stable > LIMIT_TOLERANCE * unstable:
-        middle = 0.5 * (stable + unstable)
-        found = error_at(middle)
-        if found is None:
-            stable = middle
-        else:
-            unstable, error = middle, found
-    worst = error.eigenvalues[0]
-    return StabilityLimit(float(unstable), float(stable), float(carrier_ratio * unstable),
-                          error.kind, 0.0 if error.kind == 'divergence' else
-                          float(abs(worst.imag) / TWO_PI), error.dominant_dofs[0], str(error))
-
-
-def _stable_part(parameters, speeds, stable_speed, spectra, count, carrier_ratio, solver,
-                 spectrum):
-    """Return the grid rows below the first unstable one, the last stable speed appended."""
-    end = solver(parameters, np.array([carrier_ratio * stable_speed]), spectrum)
-    rows = [getattr(spectra, name)[:count] for name in ('frequencies_hz', 'classes',
-                                                        'wave_numbers')]
-    if stable_speed <= speeds[-1]:
-        return speeds, SpeedSpectra(*rows)
-    ends = (end.frequencies_hz, end.classes, end.wave_numbers)
-    return (np.append(speeds, stable_speed),
-            SpeedSpectra(*[np.concatenate([row, last]) for row, last in zip(rows, ends)]))

@@ -58,7 +58,7 @@ class Revision:
         automatic length.
     operation : Operation or None
         None until :func:`complete_revision`. The gearbox in operation
-        (:class:`~planet_gear_ros.core.operation.campbell.Operation`):
+        (:class:`~planet_gear_ros.core.revision.operation.Operation`):
         ``critical_speeds``, ``margins`` (live margins per speed sample),
         ``campbell`` (Campbell data), ``gearing`` and ``phasing``.
     at_speed : SpeedSpectrum or None
@@ -189,7 +189,7 @@ def complete_revision(revision, previous=None):
     # Imported here: the analysis needs scipy (~0.4 s to import), the
     # answer and the first spectrum do not.
     from planet_gear_ros.core.design.sensitivity import sensitivities
-    from planet_gear_ros.core.operation.campbell import analyse
+    from planet_gear_ros.core.revision.operation import analyse
     p, spectrum = revision.parameters, revision.spectrum
     complete = previous is not None and previous.operation is not None
     if complete and previous.spectrum is spectrum:
