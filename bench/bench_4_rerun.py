@@ -52,7 +52,7 @@ import json, resource, sys, time
 import numpy as np
 import rerun as rr
 from planet_gear_ros.core import Parameters, modal_analysis
-from planet_gear_ros.core.response import response_plan
+from planet_gear_ros.core.revision.response_plan import response_plan
 from planet_gear_ros.rerun_output import RerunOutput, columns, record_file
 from planet_gear_ros.rerun_output.layout import RevisionLog
 duration, path = float(sys.argv[1]), sys.argv[2]

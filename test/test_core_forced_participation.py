@@ -11,8 +11,8 @@ from planet_gear_ros.core.forced.excitation import (assembly_warnings, check_dam
 from planet_gear_ros.core.forced.participation import participation
 from planet_gear_ros.core.forced.steady import ForcedModel
 from planet_gear_ros.core.modal.at_speed import spectrum_at_speed
+from planet_gear_ros.core.modal.free_response import EXCITED_FRACTION
 from planet_gear_ros.core.operation.gearing import Gearing, Phasing
-from planet_gear_ros.core.response import EXCITED_FRACTION
 from planet_gear_ros.core.schema import ParameterError
 
 MODELS = ('pust_pesek_radolfova', 'lin_parker')

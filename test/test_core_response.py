@@ -9,10 +9,11 @@ import scipy.linalg
 
 from planet_gear_ros.core import (Excitation, iter_response, modal_analysis, ParameterError,
                                   Parameters, sampling, simulate)
+from planet_gear_ros.core.modal.free_response import damping_matrix
 from planet_gear_ros.core.modal.modes import zero_threshold
-from planet_gear_ros.core.response import (aliasing_warnings, check_response, damping_matrix,
-                                           excitation, MAX_RESPONSE_SAMPLES, response_plan,
-                                           sampling_note)
+from planet_gear_ros.core.revision.response_plan import (aliasing_warnings, check_response,
+                                                         excitation, MAX_RESPONSE_SAMPLES,
+                                                         response_plan, sampling_note)
 
 
 @pytest.fixture(scope='module')

@@ -11,11 +11,11 @@ import psutil
 import pytest
 from rclpy.parameter import Parameter
 
-from planet_gear_ros.core import (ParameterError, Parameters, SCHEMA, SPECS, modal_analysis,
+from planet_gear_ros.core import (modal_analysis, ParameterError, Parameters, SCHEMA, SPECS,
                                   UnstableError)
 from planet_gear_ros.core.parameters import complete_coupled
+from planet_gear_ros.core.revision.response_plan import check_response
 from planet_gear_ros.core.schema import coerce
-from planet_gear_ros.core.response import check_response
 from ros_harness import NodeProcess, Probe  # noqa: I100
 from test_core_properties import _value  # noqa: I100
 

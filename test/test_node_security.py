@@ -20,7 +20,7 @@ from rclpy.parameter_client import AsyncParameterClient
 
 from guarded_node import COMMAND as GUARDED, GUARD_STATUS  # noqa: I100
 from planet_gear_ros.core import Parameters, modal_analysis
-from planet_gear_ros.core.response import SINK_SETTINGS
+from planet_gear_ros.core.revision.response_plan import SINK_SETTINGS
 from ros_harness import DISCOVERY_TIMEOUT_S, NodeProcess, Probe  # noqa: I100
 from rrd_reader import read_rows  # noqa: I100
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 from planet_gear_ros.core import modal_analysis, Parameters, sampling, simulate
-from planet_gear_ros.core.response import Excitation
+from planet_gear_ros.core.modal.free_response import Excitation
 from planet_gear_ros.rerun_output.chart import spectrum_chart
 from planet_gear_ros.rerun_output.drawing import Drawing, gains
 from planet_gear_ros.rerun_output.palette import body_colors, distinct_colors, lab, shade

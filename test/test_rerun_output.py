@@ -14,10 +14,9 @@ import threading
 import time
 
 import numpy as np
-from planet_gear_ros.core import modal_analysis, Parameters, ParameterError, sampling, simulate
-from planet_gear_ros.core.response import Excitation
-from planet_gear_ros.rerun_output import mode_names, record_file, RerunOutput
-from planet_gear_ros.rerun_output import sinks, worker
+from planet_gear_ros.core import modal_analysis, ParameterError, Parameters, sampling, simulate
+from planet_gear_ros.core.modal.free_response import Excitation
+from planet_gear_ros.rerun_output import mode_names, record_file, RerunOutput, sinks, worker
 from planet_gear_ros.rerun_output.layout import FIRST_ROWS, PART_SAMPLES
 from planet_gear_ros.rerun_output.streams import PENDING_LIMIT
 import pytest

@@ -26,7 +26,8 @@ _HOMES = {
     'modal.speed_problem': ('UnstableAtSpeedError',),
     'parameters': ('Parameters', 'SCHEMA', 'schema_of', 'SPECS', 'specs_of'),
     'params_file': ('load_ros_yaml', 'to_ros_yaml'),
-    'response': ('Excitation', 'ResponseChunk', 'iter_response', 'sampling', 'simulate'),
+    'modal.free_response': ('Excitation', 'ResponseChunk', 'iter_response', 'simulate'),
+    'revision.response_plan': ('sampling',),
     'schema': ('ParameterError', 'ParameterSpec'),
 }
 _HOME_OF = {name: module for module, names in _HOMES.items() for name in names}

@@ -80,7 +80,8 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.response import aliasing_warnings, iter_response, sampling_note
+from planet_gear_ros.core.modal.free_response import iter_response
+from planet_gear_ros.core.revision.response_plan import aliasing_warnings, sampling_note
 from planet_gear_ros.rerun_output import columns
 from planet_gear_ros.rerun_output.campbell import log_campbell
 from planet_gear_ros.rerun_output.chart import AXIS_COLOR, GRID_COLOR, spectrum_chart
@@ -156,7 +157,7 @@ class RevisionLog:
         Its solved spectrum.
     plan : tuple
         ``(excitation, sample_rate_hz, sample_count)``
-        (:func:`~planet_gear_ros.core.response.response_plan`).
+        (:func:`~planet_gear_ros.core.revision.response_plan.response_plan`).
     operation : Operation, optional
         ``Revision.operation``: its Campbell diagram goes with the header.
     sensitivities : Sensitivities, optional

@@ -12,7 +12,7 @@ sinks.
 import subprocess
 import time
 
-from planet_gear_ros.core.response import response_plan
+from planet_gear_ros.core.revision.response_plan import response_plan
 from planet_gear_ros.rerun_output import sinks
 from planet_gear_ros.rerun_output.layout import drawing_extent, RevisionLog
 from planet_gear_ros.rerun_output.operating_point import log_operating_point

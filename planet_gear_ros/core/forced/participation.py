@@ -26,7 +26,7 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.response import EXCITED_FRACTION
+from planet_gear_ros.core.modal.free_response import EXCITED_FRACTION
 
 
 @dataclasses.dataclass(frozen=True)

@@ -20,8 +20,7 @@ import dataclasses
 from planet_gear_ros.core.modal.at_speed import carrier_speed, spectrum_at_speed
 from planet_gear_ros.core.modal.spectrum import modal_analysis
 from planet_gear_ros.core.operation.gearing import parameter_warnings
-from planet_gear_ros.core.response import (aliasing_warnings, check_response, excitation,
-                                           sampling_note)
+from planet_gear_ros.core.revision.response_plan import check_response, response_notes
 
 #: Groups whose change needs a new spectrum.
 SOLVING_GROUPS = frozenset({'gearbox', 'startup'})
@@ -47,7 +46,7 @@ class Revision:
         Its spectrum.
     response : tuple or None
         ``(excitation, sample_rate_hz, sample_count)`` of the simulated
-        response (:func:`~planet_gear_ros.core.response.response_plan`),
+        response (:func:`~planet_gear_ros.core.revision.response_plan.response_plan`),
         None while no Rerun sink simulates one.
     warnings : tuple of str
         What the model does not enforce but a user should know (geometry,
@@ -201,23 +200,3 @@ def complete_revision(revision, previous=None):
     else:
         operation = analyse(p, spectrum)
     return dataclasses.replace(revision, operation=operation, sensitivities=table)
-
-
-def response_notes(parameters, spectrum, plan):
-    """
-    Return the warnings about the response of ``parameters``.
-
-    Aliasing where a sample rate is planned (``plan``) or set explicitly;
-    the clamp of an automatic length where a sink plans one.
-    """
-    p = parameters
-    rate = plan[1] if plan is not None else p.response_sample_rate_hz
-    notes = []
-    if rate:
-        start = plan[0] if plan is not None else excitation(p.response_excitation, spectrum)
-        notes += aliasing_warnings(spectrum, start, rate)
-    if plan is not None:
-        clamped = sampling_note(spectrum, p.modal_damping_ratio, p.response_sample_rate_hz,
-                                p.response_duration_s)
-        notes += [clamped] if clamped else []
-    return tuple(notes)
