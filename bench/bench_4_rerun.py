@@ -48,16 +48,17 @@ TARGET_P50_MS = 50.0
 TARGET_P99_MS = 150.0
 
 COMMON = r'''
-import json, resource, sys, time
+import dataclasses, json, resource, sys, time
 import numpy as np
 import rerun as rr
-from planet_gear_ros.core import Parameters, modal_analysis
-from planet_gear_ros.core.revision.response_plan import response_plan
+from planet_gear_ros.core import Parameters
+from planet_gear_ros.core.revision import solve_revision
 from planet_gear_ros.rerun_output import RerunOutput, columns, record_file
 from planet_gear_ros.rerun_output.layout import RevisionLog
 duration, path = float(sys.argv[1]), sys.argv[2]
 p = Parameters(response_duration_s=duration)
-spectrum = modal_analysis(p)
+# The spectrum and the response plan, as the node's revision holds them.
+solved = solve_revision(p, 1, simulated=True)
 record_file(p.replace(response_duration_s=0.002), path + '.warm.rrd')
 
 
@@ -76,10 +77,11 @@ def response(target):
     output = RerunOutput(warn=print)
     # The sink opens (and writes the blueprint) once per node, not per response.
     opening = p.replace(rerun_recording_path=target, response_duration_s=0.001)
-    output.submit(0, opening, spectrum)
+    output.submit(dataclasses.replace(solved.with_outputs(opening, simulated=True), number=0))
     assert output.wait_idle(600)
+    revision = solved.with_outputs(p.replace(rerun_recording_path=target), simulated=True)
     start, cpu = time.perf_counter(), cpu_s()
-    output.submit(1, p.replace(rerun_recording_path=target), spectrum)
+    output.submit(revision)
     assert output.wait_idle(3600)
     result = time.perf_counter() - start, cpu_s() - cpu
     assert output.close(600)
@@ -88,7 +90,7 @@ def response(target):
 
 def prepared():
     """The response's parts, computed before any clock starts (about 40 MB per second)."""
-    log = RevisionLog(1, p, spectrum, response_plan(p, spectrum))
+    log = RevisionLog(solved)
     return log, list(log.parts())
 
 
@@ -140,7 +142,7 @@ faster = [f <= u for f, u in zip(walls['flushed'], walls['unflushed'])]
 for values in (walls, cpus):
     values['ceiling'] = [f if pick else u for f, u, pick in zip(values['flushed'],
                                                                  values['unflushed'], faster)]
-print(json.dumps({'walls_s': walls, 'cpus_s': cpus, 'rows': response_plan(p, spectrum)[2]}))
+print(json.dumps({'walls_s': walls, 'cpus_s': cpus, 'rows': solved.response.sample_count}))
 '''
 
 # A fresh process per duration: the response alone, for its peak memory.
@@ -154,7 +156,7 @@ import random
 durations = [float(d) for d in sys.argv[3].split(',')]
 count = int(sys.argv[4])
 variants = [p.replace(pin_stiffness=k) for k in (5e9, 5.5e9)]
-spectra = [modal_analysis(v) for v in variants]
+solved = [solve_revision(v, simulated=True) for v in variants]
 output = RerunOutput(warn=print)
 random.seed(0)
 latencies = {}
@@ -166,8 +168,10 @@ for duration in durations:
         which = revision % 2
         parameters = variants[which].replace(response_duration_s=duration,
                                              rerun_recording_path=path)
+        job = dataclasses.replace(solved[which].with_outputs(parameters, simulated=True),
+                                  number=revision)
         submitted = time.monotonic()
-        output.submit(revision, parameters, spectra[which])
+        output.submit(job)
         flushed = output.wait_first_samples(revision, 60)
         assert flushed is not None
         if i:                              # the first one may still pay for imports

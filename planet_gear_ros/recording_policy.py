@@ -51,6 +51,10 @@ SUFFIX = '.rrd'
 PATH_LIMIT = 4096
 URL_LIMIT = 2048
 SCHEMES = ('rerun', 'rerun+http', 'rerun+https')
+#: The Rerun sinks by kind and the parameter that switches each on (each
+#: simulates the response): the one list of them, for the output and this policy.
+SINK_SETTINGS = (('file', 'rerun_recording_path'), ('url', 'rerun_url'),
+                 ('spawn', 'rerun_spawn'))
 _URL = re.compile(r'(?P<scheme>[a-z+]+)://(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9.-]+)'
                   r'(?::(?P<port>[0-9]{1,5}))?(?P<path>/[A-Za-z0-9._~/-]*)?')
 
@@ -60,6 +64,11 @@ def default_directory(environ=None):
     environ = os.environ if environ is None else environ
     home = environ.get('ROS_HOME') or os.path.join(os.path.expanduser('~'), '.ros')
     return os.path.join(home, 'recordings')
+
+
+def recording_path(directory, value):
+    """Return the file a ``rerun_recording_path`` of ``value`` names in ``directory``, or ''."""
+    return os.path.join(directory, value) if value else ''
 
 
 def is_loopback(host):
@@ -96,7 +105,8 @@ class RecordingPolicy:
 
     """
 
-    CHECKED = ('rerun_recording_path', 'rerun_url')
+    #: The sink settings it checks: a file to write and a viewer to stream to.
+    CHECKED = tuple(name for kind, name in SINK_SETTINGS if kind in ('file', 'url'))
 
     def __init__(self, directory, overwrite=False, remote_url=False):
         self.directory = os.path.abspath(directory)
@@ -137,11 +147,7 @@ class RecordingPolicy:
 
     def join(self, value):
         """Return the file a checked ``rerun_recording_path`` names ('' for '')."""
-        return os.path.join(self.directory, value) if value else ''
-
-    def for_sink(self, parameters):
-        """Return ``parameters`` with ``rerun_recording_path`` made the file to write."""
-        return parameters.replace(rerun_recording_path=self.join(parameters.rerun_recording_path))
+        return recording_path(self.directory, value)
 
     def recording_file(self, value):
         """

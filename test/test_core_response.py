@@ -179,9 +179,10 @@ def test_bad_response_excitation_is_named(default, text, rule):
 
 def test_response_plan_follows_the_parameters(default):
     params, _, spec = default
-    chosen, rate, count = response_plan(params.replace(response_excitation='mode 9',
-                                                       response_sample_rate_hz=50000.0,
-                                                       response_duration_s=0.01), spec)
+    plan = response_plan(params.replace(response_excitation='mode 9',
+                                        response_sample_rate_hz=50000.0,
+                                        response_duration_s=0.01), spec)
+    chosen, rate, count = plan.excitation, plan.sample_rate_hz, plan.sample_count
     assert (chosen.kind, chosen.target, rate, count) == ('mode', 8, 50000.0, 500)
     with pytest.raises(ParameterError, match='^response_duration_s: gives 3.6e'):
         response_plan(params.replace(response_duration_s=3000.0, response_sample_rate_hz=1.2e4),
@@ -198,8 +199,8 @@ def _named_modes(warnings):
 def test_a_sample_rate_below_twice_the_excited_frequencies_is_warned_about(default):
     params, _, spec = default
     f = spec.frequencies_hz
-    chosen, rate, _ = response_plan(params.replace(response_sample_rate_hz=3000.0), spec)
-    warnings = aliasing_warnings(spec, chosen, rate)
+    plan = response_plan(params.replace(response_sample_rate_hz=3000.0), spec)
+    warnings = aliasing_warnings(spec, plan.excitation, plan.sample_rate_hz)
     # Every vibrating mode is excited; those at or above 1500 Hz alias.
     assert _named_modes(warnings) == [j + 1 for j in range(len(f)) if f[j] >= 1500.0]
     assert warnings[0].startswith('response_sample_rate_hz: 3000 Hz cannot resolve')
@@ -212,7 +213,8 @@ def test_a_sample_rate_below_twice_the_excited_frequencies_is_warned_about(defau
     assert _named_modes(aliasing_warnings(spec, top, 2 * f[15])) == [16]
     assert aliasing_warnings(spec, top, 2 * f[15] * (1 + 1e-12)) == []
     # The automatic rate (20 x f_max) resolves everything.
-    assert aliasing_warnings(spec, *response_plan(params, spec)[:2]) == []
+    plan = response_plan(params, spec)
+    assert aliasing_warnings(spec, plan.excitation, plan.sample_rate_hz) == []
 
 
 def test_aliasing_names_only_the_modes_an_impulse_excites(default):
@@ -247,13 +249,11 @@ def test_automatic_duration_is_clamped_to_the_sample_cap():
         sampling(spec, 0.02, duration_s=wanted)
 
 
-def test_response_length_is_checked_only_where_a_sink_uses_it(default):
+def test_response_length_is_checked_only_where_a_response_is_simulated(default):
     params, _, spec = default
     long = params.replace(response_duration_s=3000.0, response_sample_rate_hz=1.2e4)
-    check_response(long, spec)
-    for sink in ({'rerun_recording_path': 'x.rrd'}, {'rerun_url': 'rerun+http://127.0.0.1:1'},
-                 {'rerun_spawn': True}):
-        with pytest.raises(ParameterError, match='^response_duration_s: gives 3.6e'):
-            check_response(long.replace(**sink), spec)
+    assert check_response(long, spec, simulated=False) is None
+    with pytest.raises(ParameterError, match='^response_duration_s: gives 3.6e'):
+        check_response(long, spec, simulated=True)
     with pytest.raises(ParameterError, match='^response_excitation: mode 1 is a rigid'):
-        check_response(params.replace(response_excitation='mode 1'), spec)
+        check_response(params.replace(response_excitation='mode 1'), spec, simulated=False)

@@ -15,9 +15,10 @@ def test_revision_holds_the_spectrum_and_response_of_its_parameters():
     assert revision.number == 3 and revision.parameters == p
     np.testing.assert_array_equal(revision.spectrum.frequencies_hz,
                                   modal_analysis(p).frequencies_hz)
-    # No sink simulates a response: none is planned; with one it is.
+    # No output simulates a response: none is planned; where one does, it is.
     assert revision.response is None
-    excitation, rate, count = compute_revision(p.replace(rerun_recording_path='x.rrd')).response
+    plan = compute_revision(p, simulated=True).response
+    rate, count = plan.sample_rate_hz, plan.sample_count
     assert rate == 20 * revision.spectrum.frequencies_hz[-1] and count > 1
     assert revision.warnings == tuple(p.formulation.warnings(p))
     # Sensitivities of this spectrum, a column per continuous gearbox parameter.
@@ -88,5 +89,5 @@ def test_solved_then_completed_is_the_revision_and_only_the_first_part_can_refus
     assert again.operation is not complete.operation
     # A response length beyond the cap is refused by the first part.
     with pytest.raises(ParameterError, match='response_duration_s'):
-        solve_revision(p.replace(rerun_recording_path='x.rrd', response_duration_s=3600.0,
-                                 response_sample_rate_hz=1e6), 3, complete)
+        solve_revision(p.replace(response_duration_s=3600.0, response_sample_rate_hz=1e6), 3,
+                       complete, simulated=True)

@@ -16,6 +16,7 @@ from planet_gear_ros.core import (modal_analysis, ParameterError, Parameters, SC
 from planet_gear_ros.core.parameters import complete_coupled
 from planet_gear_ros.core.revision.response_plan import check_response
 from planet_gear_ros.core.schema import coerce
+from planet_gear_ros.rerun_output import RerunOutput
 from ros_harness import NodeProcess, Probe  # noqa: I100
 from test_core_properties import _value  # noqa: I100
 
@@ -53,7 +54,7 @@ def _core_outcome(parameters, name, value):
         extra, _ = complete_coupled(parameters, changes)
         candidate = parameters.replace(**changes, **extra)
         result = modal_analysis(candidate)
-        check_response(candidate, result)
+        check_response(candidate, result, RerunOutput.needs_response(candidate))
         return candidate, result
     except (ParameterError, UnstableError):
         return None, None

@@ -20,7 +20,7 @@ from rclpy.parameter_client import AsyncParameterClient
 
 from guarded_node import COMMAND as GUARDED, GUARD_STATUS  # noqa: I100
 from planet_gear_ros.core import Parameters, modal_analysis
-from planet_gear_ros.core.revision.response_plan import SINK_SETTINGS
+from planet_gear_ros.recording_policy import SINK_SETTINGS
 from ros_harness import DISCOVERY_TIMEOUT_S, NodeProcess, Probe  # noqa: I100
 from rrd_reader import read_rows  # noqa: I100
 
@@ -68,7 +68,7 @@ def _accept(state, **values):
     before = len(state.probe.frequencies)
     assert all(r.successful for r in state.probe.set(**values))
     state.parameters = state.parameters.replace(**values)
-    if set(values) <= set(SINK_SETTINGS):
+    if set(values) <= {name for _, name in SINK_SETTINGS}:
         return  # a sink-only change keeps the revision and publishes nothing
     np.testing.assert_allclose(state.probe.next_frequencies(before),
                                modal_analysis(state.parameters).frequencies_hz, rtol=1e-12,
@@ -216,9 +216,9 @@ def test_refused_urls_never_reach_a_stream(ros, monkeypatch):
 
     original = rerun_sink.RerunOutput.submit
 
-    def submit(self, revision, parameters, result, **options):
-        submitted.append(parameters.rerun_url)
-        original(self, revision, parameters, result, **options)
+    def submit(self, revision, **options):
+        submitted.append(revision.parameters.rerun_url)
+        original(self, revision, **options)
 
     monkeypatch.setattr(sinks, 'new_stream', no_stream)
     monkeypatch.setattr(rerun_sink.RerunOutput, 'submit', submit)

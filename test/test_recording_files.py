@@ -13,7 +13,8 @@ import errno
 import os
 import time
 
-from planet_gear_ros.core import modal_analysis, Parameters
+from planet_gear_ros.core import Parameters
+from planet_gear_ros.core.revision import solve_revision
 from planet_gear_ros.recording_policy import RecordingPolicy, RRD_MAGIC
 from planet_gear_ros.rerun_output import FileRules, RerunOutput
 from planet_gear_ros.rerun_output.sinks import create_recording
@@ -85,13 +86,13 @@ def test_rerun_writes_the_file_created_even_if_its_name_is_swapped(layout):
     output = log.output(files=FileRules(str(folder)))
     path = folder / 'run.rrd'
     base = Parameters(rerun_recording_path=str(path), response_duration_s=0.01)
-    output.submit(0, base, modal_analysis(base))
+    output.submit(solve_revision(base, 0, simulated=True))
     assert output.wait_idle(30)
     moved = folder / 'moved.rrd'
     os.rename(path, moved)
     os.symlink(outside, path)                       # the name now leads outside
     more = base.replace(pin_stiffness=6e9)
-    output.submit(1, more, modal_analysis(more))
+    output.submit(solve_revision(more, 1, simulated=True))
     assert output.wait_idle(30) and output.close(10.0)
     assert outside.read_bytes() == RRD_MAGIC + SECRET
     assert moved.read_bytes().startswith(RRD_MAGIC) and moved.stat().st_size > 10000
@@ -106,7 +107,7 @@ def test_a_long_response_stops_at_the_file_bound(layout):
     path = folder / 'long.rrd'
     long = Parameters(rerun_recording_path=str(path), response_duration_s=160.0)
     start = time.monotonic()
-    output.submit(0, long, modal_analysis(long))
+    output.submit(solve_revision(long, 0, simulated=True))
     assert output.wait_idle(60)
     elapsed = time.monotonic() - start
     size = path.stat().st_size
@@ -126,7 +127,7 @@ def test_the_directory_bound_counts_what_is_there(layout):
     log = Log()
     output = log.output(files=FileRules(str(folder), directory_limit=1000))
     base = Parameters(rerun_recording_path=str(folder / 'new.rrd'), response_duration_s=0.01)
-    output.submit(0, base, modal_analysis(base))
+    output.submit(solve_revision(base, 0, simulated=True))
     assert output.wait_idle(30)
     assert not (folder / 'new.rrd').exists()
     assert len(log.warnings) == 1 and 'rerun_recording_dir_max_mb' in log.warnings[0]
@@ -139,13 +140,13 @@ def test_clearing_the_path_stops_writing_at_once(layout):
     output = log.output(files=FileRules(str(folder)))
     path = folder / 'stream.rrd'
     long = Parameters(rerun_recording_path=str(path), response_duration_s=160.0)
-    output.submit(0, long, modal_analysis(long))
+    output.submit(solve_revision(long, 0, simulated=True))
     deadline = time.monotonic() + 30
     while output.stats['chunks_logged'] < 2:
         assert time.monotonic() < deadline
         time.sleep(0.01)
     cleared = long.replace(rerun_recording_path='')
-    output.submit(0, cleared, modal_analysis(cleared), reconfigure=True)
+    output.submit(solve_revision(cleared, 0, simulated=True), reconfigure=True)
     assert output.wait_idle(10)
     size = path.stat().st_size
     time.sleep(0.5)

@@ -8,7 +8,8 @@ import socket
 import pytest
 
 from planet_gear_ros.core import ParameterError, Parameters
-from planet_gear_ros.recording_policy import default_directory, is_loopback, RecordingPolicy
+from planet_gear_ros.recording_policy import (default_directory, is_loopback, recording_path,
+                                              RecordingPolicy)
 
 
 @pytest.fixture
@@ -51,8 +52,8 @@ def test_names_resolve_inside_the_directory_which_is_created(folder):
     assert policy.recording_file(str(folder / 'abs.rrd')) == str(folder / 'abs.rrd')
     assert policy.recording_file('') == ''
     assert policy.join('run1.rrd') == str(folder / 'run1.rrd')
-    sink = policy.for_sink(Parameters(rerun_recording_path='day2/run.rrd'))
-    assert sink.rerun_recording_path == str(folder / 'day2' / 'run.rrd')
+    # What the output opens for a name (rerun_output.streams, through recording_path).
+    assert recording_path(policy.directory, 'day2/run.rrd') == str(folder / 'day2' / 'run.rrd')
 
 
 def test_a_relative_directory_is_taken_from_the_working_directory(tmp_path, monkeypatch):

@@ -16,6 +16,7 @@ import time
 import numpy as np
 from planet_gear_ros.core import modal_analysis, ParameterError, Parameters, sampling, simulate
 from planet_gear_ros.core.modal.free_response import Excitation
+from planet_gear_ros.core.revision import solve_revision
 from planet_gear_ros.rerun_output import mode_names, record_file, RerunOutput, sinks, worker
 from planet_gear_ros.rerun_output.layout import FIRST_ROWS, PART_SAMPLES
 from planet_gear_ros.rerun_output.streams import PENDING_LIMIT
@@ -80,9 +81,9 @@ class Log:
         return RerunOutput(self.warnings.append, self.infos.append, **kwargs)
 
 
-def submit(output, revision, parameters):
-    """Submit ``parameters`` with their spectrum."""
-    output.submit(revision, parameters, modal_analysis(parameters))
+def submit(output, number, parameters, reconfigure=False):
+    """Submit revision ``number`` of ``parameters``, its response planned."""
+    output.submit(solve_revision(parameters, number, simulated=True), reconfigure=reconfigure)
 
 
 @pytest.fixture(scope='module')
@@ -233,7 +234,7 @@ def test_newer_submission_supersedes_a_long_one(tmp_path, monkeypatch):
             # The newer revision arrives while the long one's fourth part is
             # prepared, whatever the speed of the machine.
             for number, part in enumerate(super().parts(first_rows)):
-                if self.revision == 1 and number == 3:
+                if self.number == 1 and number == 3:
                     submit(output, 2, short)
                 yield part
 
@@ -285,8 +286,7 @@ def test_sink_changes_queued_together_reach_the_sinks_of_their_time(tmp_path):
     submit(output, 0, base)
     assert output.wait_idle(30)
     with output._condition:             # queued together, as requests that come fast
-        output.submit(0, base.replace(rerun_recording_path=''), modal_analysis(base),
-                      reconfigure=True)
+        submit(output, 0, base.replace(rerun_recording_path=''), reconfigure=True)
         submit(output, 1, base.replace(pin_stiffness=6e9))          # a new file at a.rrd
         newest = base.replace(rerun_recording_path=str(second), pin_stiffness=7e9)
         submit(output, 2, newest)
@@ -356,13 +356,22 @@ def test_a_full_recording_is_finalised_and_a_new_path_starts_another(tmp_path):
         assert [int(r) for r, _ in bars] == revisions
 
 
+def test_every_sink_needs_the_response_and_none_without_one():
+    base = Parameters()
+    assert not RerunOutput.needs_response(base)
+    for sink in ({'rerun_recording_path': 'x.rrd'}, {'rerun_url': 'rerun+http://127.0.0.1:1'},
+                 {'rerun_spawn': True}):
+        assert RerunOutput.needs_response(base.replace(**sink))
+
+
 def test_all_sinks_off_never_imports_rerun():
     done = run_python('''
         import sys
         import planet_gear_ros.rerun_output as sink
-        from planet_gear_ros.core import Parameters, modal_analysis
+        from planet_gear_ros.core import Parameters
+        from planet_gear_ros.core.revision import solve_revision
         output = sink.RerunOutput(print)
-        output.submit(1, Parameters(), modal_analysis(Parameters()))
+        output.submit(solve_revision(Parameters(), 1))
         assert output.wait_idle(10)
         assert output.close(5)
         print('rerun' in sys.modules, output.stats)
@@ -432,17 +441,18 @@ def test_mid_stream_write_error_warns_and_the_process_still_exits(tmp_path):
     broken, good = tmp_path / 'broken.rrd', tmp_path / 'good.rrd'
     done = run_python(f'''
         import resource, sys
-        from planet_gear_ros.core import Parameters, modal_analysis
+        from planet_gear_ros.core import Parameters
+        from planet_gear_ros.core.revision import solve_revision
         from planet_gear_ros.rerun_output import RerunOutput, record_file
         from planet_gear_ros.core import ParameterError
         resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 20, 1 << 20))
         warnings = []
         output = RerunOutput(warnings.append, flush_timeout_s=2.0)
         parameters = Parameters(rerun_recording_path={str(broken)!r})
-        output.submit(1, parameters, modal_analysis(parameters))
+        output.submit(solve_revision(parameters, 1, simulated=True))
         assert output.wait_idle(30)
         small = parameters.replace(rerun_recording_path={str(good)!r}, response_duration_s=0.001)
-        output.submit(2, small, modal_analysis(small))
+        output.submit(solve_revision(small, 2, simulated=True))
         assert output.wait_idle(30)
         print('closed', output.close(5.0))
         print('stats', output.stats)
@@ -613,14 +623,15 @@ def test_changing_the_path_finalises_the_old_file(tmp_path):
 def test_exit_without_close_still_finalises(tmp_path, failed_sink_too):
     path = tmp_path / 'exit.rrd'
     done = run_python(f'''
-        from planet_gear_ros.core import Parameters, modal_analysis
+        from planet_gear_ros.core import Parameters
+        from planet_gear_ros.core.revision import solve_revision
         from planet_gear_ros.rerun_output import RerunOutput
         output = RerunOutput(print)
         if {failed_sink_too}:
             bad = Parameters(rerun_recording_path='/nonexistent/x.rrd', response_duration_s=0.01)
-            output.submit(1, bad, modal_analysis(bad))
+            output.submit(solve_revision(bad, 1, simulated=True))
         good = Parameters(rerun_recording_path={str(path)!r}, response_duration_s=0.01)
-        output.submit(2, good, modal_analysis(good))
+        output.submit(solve_revision(good, 2, simulated=True))
         assert output.wait_idle(30)
     ''', timeout=60)
     assert done.returncode == 0, done.stderr

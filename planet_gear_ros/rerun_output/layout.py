@@ -8,7 +8,7 @@ Entity layout
 Application id ``planet_gear_ros``. Every temporal row carries two
 timelines: ``sim_time`` (a duration, exact integer nanoseconds of simulated
 time, 0 at the start of each response) and ``revision`` (a sequence, the
-revision number passed to :meth:`RerunOutput.submit`; 0 for
+number of the revision passed to :meth:`RerunOutput.submit`; 0 for
 :func:`record_file`). Per-revision data (the header) is logged at
 ``sim_time`` 0 of its revision and at the ``wall_time`` it was logged
 (:func:`.columns.one_row`), so it shows on every timeline of the recording,
@@ -81,7 +81,6 @@ import dataclasses
 import numpy as np
 
 from planet_gear_ros.core.modal.free_response import iter_response
-from planet_gear_ros.core.revision.response_plan import aliasing_warnings, sampling_note
 from planet_gear_ros.rerun_output import columns
 from planet_gear_ros.rerun_output.campbell import log_campbell
 from planet_gear_ros.rerun_output.chart import AXIS_COLOR, GRID_COLOR, spectrum_chart
@@ -149,19 +148,13 @@ class RevisionLog:
 
     Parameters
     ----------
-    revision : int
-        Value of the ``revision`` timeline.
-    parameters : Parameters
-        The parameter set.
-    spectrum : Spectrum
-        Its solved spectrum.
-    plan : tuple
-        ``(excitation, sample_rate_hz, sample_count)``
-        (:func:`~planet_gear_ros.core.revision.response_plan.response_plan`).
-    operation : Operation, optional
-        ``Revision.operation``: its Campbell diagram goes with the header.
-    sensitivities : Sensitivities, optional
-        ``Revision.sensitivities``: their heat map goes with the header.
+    revision : Revision
+        What is logged (:class:`~planet_gear_ros.core.revision.Revision`):
+        its ``number`` (the ``revision`` timeline), parameters, spectrum and
+        planned ``response``
+        (:class:`~planet_gear_ros.core.revision.response_plan.ResponsePlan`,
+        with its warnings); its ``operation`` (the Campbell diagram) and
+        ``sensitivities`` (the heat map) go with the header where computed.
     chunk_samples : int
         Samples per generated chunk, and per logged part after the first:
         a newer revision waits for at most one part of this one.
@@ -171,15 +164,14 @@ class RevisionLog:
 
     """
 
-    def __init__(self, revision, parameters, spectrum, plan, operation=None,
-                 sensitivities=None, chunk_samples=PART_SAMPLES):
-        self.revision = revision
-        self.parameters = parameters
-        self.spectrum = spectrum
-        self.operation = operation
-        self.sensitivities = sensitivities
-        excitation, self.rate, self.count = plan
-        self._warnings = aliasing_warnings(spectrum, excitation, self.rate)
+    def __init__(self, revision, chunk_samples=PART_SAMPLES):
+        self.number = revision.number
+        self.parameters = parameters = revision.parameters
+        self.spectrum = spectrum = revision.spectrum
+        self.operation = revision.operation
+        self.sensitivities = revision.sensitivities
+        self.plan = plan = revision.response
+        excitation, self.rate, self.count = plan.excitation, plan.sample_rate_hz, plan.sample_count
         # The response is linear in its initial conditions: scaled by 1e6 it
         # comes out in kg^½·µm, µm and µrad, the logged units, at no cost.
         excitation = dataclasses.replace(excitation, amplitude=excitation.amplitude * MICRO)
@@ -205,7 +197,7 @@ class RevisionLog:
     @property
     def warnings(self):
         """List the response's aliasing warnings, also in the ``parameters`` table."""
-        return list(self._warnings)
+        return list(self.plan.aliasing)
 
     def _notes(self):
         p, drawing = self.parameters, self.drawing
@@ -223,10 +215,8 @@ class RevisionLog:
             f'largest in the first {self._first_count / self.rate * 1e3:.3g} ms: '
             f'translation {drawing.largest_translation * MICRO:.4g} µm, rotation '
             f'{drawing.largest_rotation * MICRO:.4g} µrad',
-        ) + tuple(f'warning: {w}' for w in self._warnings)
-        clamped = sampling_note(self.spectrum, p.modal_damping_ratio, p.response_sample_rate_hz,
-                                p.response_duration_s)
-        return notes + ((clamped,) if clamped else ())
+        ) + tuple(f'warning: {w}' for w in self.plan.aliasing)
+        return notes + ((self.plan.clamped,) if self.plan.clamped else ())
 
     def _effective(self):
         p = self.parameters
@@ -268,7 +258,7 @@ class RevisionLog:
             The highest planet number drawn in ``rec`` from now on.
 
         """
-        spectrum, revision = self.spectrum, self.revision
+        spectrum, revision = self.spectrum, self.number
         frequencies = np.asarray(spectrum.frequencies_hz, dtype=np.float64)
         one_row(rr, rec, 'spectrum', revision, rr.BarChart(frequencies))
         self._chart(rr, rec, frequencies)
@@ -304,7 +294,7 @@ class RevisionLog:
     def _chart(self, rr, rec, frequencies):
         chart = spectrum_chart(frequencies, self.mode_colors)
         positions, texts, colors = zip(*chart.labels)
-        revision = self.revision
+        revision = self.number
         for entity, archetype in (
                 ('grid', rr.LineStrips2D(chart.grid, colors=[GRID_COLOR], radii=[0.015])),
                 ('axes', rr.LineStrips2D(chart.axes, colors=[AXIS_COLOR], radii=[0.025])),
@@ -354,13 +344,13 @@ class RevisionLog:
     def send(self, rr, rec, part):
         """Log one part of :meth:`parts` to ``rec`` (no flush)."""
         times, values, drawn, translation, quaternion = part
-        indexes = columns.indexes(rr, times, self.revision)
+        indexes = columns.indexes(rr, times, self.number)
         for entity, data in zip(('response/modal',) + tuple(k.entity for k in self.series),
                                 values):
             rec.send_columns(entity, indexes=indexes, columns=columns.scalars(rr, data))
         if not translation.shape[1]:
             return
-        frame_indexes = columns.indexes(rr, times[drawn], self.revision)
+        frame_indexes = columns.indexes(rr, times[drawn], self.number)
         for body, entity in enumerate(self.drawing.entities):
             rec.send_columns(entity, indexes=frame_indexes,
                              columns=columns.transforms(rr, translation[body],

@@ -6,7 +6,6 @@ import os
 import uuid
 
 from planet_gear_ros.core.revision import compute_revision
-from planet_gear_ros.core.revision.response_plan import response_plan
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.rerun_output.layout import drawing_extent, RevisionLog
 from planet_gear_ros.rerun_output.sinks import (disconnect, FLUSH_TIMEOUT_S, load_rerun,
@@ -43,7 +42,8 @@ def record_file(parameters, path, flush_timeout_s=FLUSH_TIMEOUT_S):
         If the gearbox has no static equilibrium.
 
     """
-    revision = compute_revision(parameters)
+    # The record is the sink, which no rerun_* setting says: the response is simulated.
+    revision = compute_revision(parameters, simulated=True)
     rr = load_rerun()
     stream = new_stream(rr, f'record-{uuid.uuid4().hex[:12]}')
     try:
@@ -51,10 +51,7 @@ def record_file(parameters, path, flush_timeout_s=FLUSH_TIMEOUT_S):
     except RuntimeError as error:
         raise ParameterError('rerun_recording_path',
                              f'cannot write {path}: {os_reason(error)}') from None
-    # The record is the sink, which no rerun_* setting says: plan here.
-    plan = revision.response or response_plan(parameters, revision.spectrum)
-    log = RevisionLog(0, parameters, revision.spectrum, plan,
-                      operation=revision.operation, sensitivities=revision.sensitivities)
+    log = RevisionLog(revision)
     parts = log.parts()
     try:
         log.series_settings(rr, stream)

@@ -8,8 +8,9 @@ worker (:mod:`.streams`) and the CLI's one-off files (:mod:`.files`,
 :mod:`.record`) build on it, and it imports neither.
 
 A sink is one ``RecordingStream`` and what it streams to, set by one
-parameter (:data:`SETTINGS`); the helpers here turn rerun's errors into the
-one-line warnings that name that parameter.
+parameter (:data:`~planet_gear_ros.recording_policy.SINK_SETTINGS`); the
+helpers here turn rerun's errors into the one-line warnings that name that
+parameter.
 
 A recording file is created by :func:`create_recording`, not by rerun: its
 name is opened relative to an open handle of the recording directory,
@@ -40,14 +41,13 @@ import stat
 import threading
 import weakref
 
-from planet_gear_ros.recording_policy import RRD_MAGIC
+from planet_gear_ros.recording_policy import RRD_MAGIC, SINK_SETTINGS
 
 from planet_gear_ros.rerun_output.viewer import (kill_group, SinkError, start_viewer,
                                                  viewer_exit_reason)
 
 APPLICATION_ID = 'planet_gear_ros'
 FLUSH_TIMEOUT_S = 10.0
-SETTINGS = (('file', 'rerun_recording_path'), ('url', 'rerun_url'), ('spawn', 'rerun_spawn'))
 _quarantined = []
 _outputs = weakref.WeakSet()
 _atexit_registered = False
@@ -137,7 +137,7 @@ def write_failure(kind):
 
 def failure_message(kind, setting, reason):
     """Return the one-line warning of a failed sink, naming its parameter."""
-    name = dict(SETTINGS)[kind]
+    name = dict(SINK_SETTINGS)[kind]
     if kind == 'file':
         return (f'{name}: cannot write {setting}: {reason}; recording disabled until {name} '
                 'changes')
@@ -223,7 +223,7 @@ class Sink:
         self.kind = kind
         self.handle = handle
         self.budget = budget                    # bytes the file may grow to
-        self.parameter = dict(SETTINGS)[kind]
+        self.parameter = dict(SINK_SETTINGS)[kind]
         self.setting = setting
         self.stream = stream
         self.viewer = viewer

@@ -54,12 +54,14 @@ step bounded by the time left before its timeout. With the default
 """
 
 import collections
+import dataclasses
 import threading
 import time
 import uuid
 
 from planet_gear_ros.rerun_output import sinks
-from planet_gear_ros.rerun_output.sinks import APPLICATION_ID, FLUSH_TIMEOUT_S, SETTINGS
+from planet_gear_ros.recording_policy import recording_path, SINK_SETTINGS
+from planet_gear_ros.rerun_output.sinks import APPLICATION_ID, FLUSH_TIMEOUT_S
 from planet_gear_ros.rerun_output.worker import Worker
 
 # Revisions waiting for the worker. Bounds memory (a job holds its spectrum,
@@ -73,8 +75,7 @@ PENDING_LIMIT = 16
 # bound; at the limit the file is finalised (here: ~75 MB, then freed).
 RECORDING_REVISION_LIMIT = 500
 _NOTHING = object()
-_Job = collections.namedtuple('_Job', 'revision parameters spectrum reconfigure plan '
-                                      'operation sensitivities')
+_Job = collections.namedtuple('_Job', 'revision reconfigure')
 
 
 class RerunOutput(Worker):
@@ -114,7 +115,7 @@ class RerunOutput(Worker):
         self._busy = False
         self._closing = False
         self._close_deadline = None
-        self._settings = {kind: _NOTHING for kind, _ in SETTINGS}
+        self._settings = {kind: _NOTHING for kind, _ in SINK_SETTINGS}
         self._sinks = {}
         self._warned = set()
         self._healthy_close = True
@@ -127,43 +128,47 @@ class RerunOutput(Worker):
 
     # -- caller side -------------------------------------------------------
 
-    def submit(self, revision, parameters, spectrum, reconfigure=False, plan=None,
-               operation=None, sensitivities=None):
+    @staticmethod
+    def needs_response(parameters):
+        """Return True if a sink of ``parameters`` is on: the revision must plan its response."""
+        return any(getattr(parameters, name) for _, name in SINK_SETTINGS)
+
+    def submit(self, revision, reconfigure=False):
         """
         Queue ``revision`` for logging and return at once.
 
         Parameters
         ----------
-        revision : int
-            Value of the ``revision`` timeline for this data.
-        parameters : Parameters
-            The parameter set; its ``rerun_*`` entries select the sinks.
-        spectrum : Spectrum
-            Its solved spectrum.
+        revision : Revision
+            What is logged (:class:`~planet_gear_ros.core.revision.Revision`):
+            its ``number`` is the ``revision`` timeline, its parameters'
+            ``rerun_*`` entries select the sinks, its ``response`` (planned
+            where :meth:`needs_response`) is streamed, and its ``operation``
+            and ``sensitivities``, where computed, go with the header
+            (Campbell diagram, heat map).
         reconfigure : bool
             Only the sinks changed: open and close them, and log the
             (already logged) revision to newly opened sinks only. Such a job
             does not cut short the revision being logged.
-        plan : tuple, optional
-            The response already planned for this revision
-            (``Revision.response``); planned here if not given.
-        operation : Operation, optional
-            ``Revision.operation``: its Campbell diagram is logged with the
-            header (:func:`~planet_gear_ros.rerun_output.campbell.log_campbell`).
-        sensitivities : Sensitivities, optional
-            ``Revision.sensitivities``: their heat map is logged with the
-            header (:func:`~planet_gear_ros.rerun_output.sensitivity.log_sensitivities`).
 
         """
+        job = _Job(self._as_sinks_see_it(revision), reconfigure)
         with self._condition:
             if self._closing:
                 return
             if len(self._jobs) >= PENDING_LIMIT:
                 self._jobs.popleft()
                 self._stats['revisions_dropped'] += 1
-            self._jobs.append(_Job(int(revision), parameters, spectrum, reconfigure, plan,
-                                   operation, sensitivities))
+            self._jobs.append(job)
             self._condition.notify_all()
+
+    def _as_sinks_see_it(self, revision):
+        """Return ``revision`` with ``rerun_recording_path`` made its file in the directory."""
+        name = revision.parameters.rerun_recording_path
+        if self._files is None or not name:
+            return revision
+        return dataclasses.replace(revision, parameters=revision.parameters.replace(
+            rerun_recording_path=recording_path(self._files.directory, name)))
 
     def submit_point(self, wall_time_s, revision, margin):
         """

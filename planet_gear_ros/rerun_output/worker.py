@@ -12,13 +12,12 @@ sinks.
 import subprocess
 import time
 
-from planet_gear_ros.core.revision.response_plan import response_plan
 from planet_gear_ros.rerun_output import sinks
 from planet_gear_ros.rerun_output.layout import drawing_extent, RevisionLog
 from planet_gear_ros.rerun_output.operating_point import log_operating_point
+from planet_gear_ros.recording_policy import SINK_SETTINGS
 from planet_gear_ros.rerun_output.sinks import (failure_message, load_rerun, open_sink,
-                                                quarantine, SETTINGS, stalled_reason,
-                                                write_failure)
+                                                quarantine, stalled_reason, write_failure)
 from planet_gear_ros.rerun_output.viewer import (kill_group, SinkError, SPAWN_TIMEOUT_S,
                                                  viewer_exit_reason)
 from planet_gear_ros.rerun_output.views import blueprint
@@ -76,8 +75,8 @@ class Worker:
     def _changes_open_sink(self, job):
         # Clearing or moving rerun_recording_path stops the stream to the
         # old file at the next part (a newly added sink cuts nothing short).
-        return any(getattr(job.parameters, name) != self._settings[kind]
-                   for kind, name in SETTINGS if kind in self._sinks)
+        return any(getattr(job.revision.parameters, name) != self._settings[kind]
+                   for kind, name in SINK_SETTINGS if kind in self._sinks)
 
     def _closing_now(self):
         with self._condition:
@@ -110,7 +109,7 @@ class Worker:
                 else:
                     self._log_waiting()
             except Exception as error:  # noqa: B902 - the worker must survive any bug
-                what = (f'revision {jobs[-1].revision}' if jobs
+                what = (f'revision {jobs[-1].revision.number}' if jobs
                         else 'the operating point or a queued entry')
                 self._report('internal', f'rerun: logging {what} failed: '
                              f'{type(error).__name__}: {error}')
@@ -165,15 +164,9 @@ class Worker:
             sink.revisions += 1
         return self._each_sink(header, kinds)
 
-    @staticmethod
-    def _log(job):
-        plan = job.plan or response_plan(job.parameters, job.spectrum)
-        return RevisionLog(job.revision, job.parameters, job.spectrum, plan,
-                           operation=job.operation, sensitivities=job.sensitivities)
-
     def _process(self, jobs):
         """Log the newest of ``jobs`` in full and the headers of the older ones."""
-        settings = {tuple(getattr(job.parameters, name) for _, name in SETTINGS)
+        settings = {tuple(getattr(job.revision.parameters, name) for _, name in SINK_SETTINGS)
                     for job in jobs}
         if len(settings) > 1:
             # The sinks change within the queue (a path set to '' and back
@@ -184,7 +177,7 @@ class Worker:
                 else:
                     self._process([job])
             return
-        opened = self._configure(jobs[-1].parameters)
+        opened = self._configure(jobs[-1].revision.parameters)
         full = [job for job in jobs if not job.reconfigure]
         if full:
             lead, skipped, kinds = full[-1], full[:-1], set(self._sinks)
@@ -193,7 +186,7 @@ class Worker:
         if not kinds:
             return
         rr = load_rerun()
-        log = self._log(lead)
+        log = RevisionLog(lead.revision)
         parts = log.parts()
         first = next(parts)
         self._check_limit()
@@ -210,12 +203,12 @@ class Worker:
             self._stats['revisions_logged'] += 1
             self._stats['chunks_logged'] += 1
             if not lead.reconfigure:
-                self._first_samples = (lead.revision, time.monotonic())
+                self._first_samples = (lead.revision.number, time.monotonic())
             self._condition.notify_all()
         if not self._header(rr, log, kinds):
             return
         for job in skipped:
-            if not self._header(rr, self._log(job), kinds):
+            if not self._header(rr, RevisionLog(job.revision), kinds):
                 return
             self._count('revisions_logged')
             self._count('revisions_superseded')
@@ -227,11 +220,11 @@ class Worker:
 
     def _header_only(self, job):
         """Configure the sinks of ``job`` and log its header only (a newer one is queued)."""
-        opened = self._configure(job.parameters)
+        opened = self._configure(job.revision.parameters)
         kinds = opened if job.reconfigure else set(self._sinks)
         if not kinds:
             return
-        if self._header(load_rerun(), self._log(job), kinds):
+        if self._header(load_rerun(), RevisionLog(job.revision), kinds):
             self._count('revisions_logged')
             self._count('revisions_superseded')
             self._each_sink(self._flush, kinds)
@@ -300,7 +293,7 @@ class Worker:
     def _configure(self, parameters):
         """Open, close or replace the sinks whose parameters changed; return the opened kinds."""
         opened = set()
-        for kind, name in SETTINGS:
+        for kind, name in SINK_SETTINGS:
             setting = getattr(parameters, name)
             if setting == self._settings[kind]:
                 continue
@@ -323,7 +316,7 @@ class Worker:
                              self._files)
         except SinkError as error:
             self._report(f'{kind}_open', failure_message(kind, setting, str(error)),
-                         key=(dict(SETTINGS)[kind], setting, 'open'))
+                         key=(dict(SINK_SETTINGS)[kind], setting, 'open'))
             return
         self._sinks[kind] = sink
         self._info(f'{sink.parameter}: {"writing" if kind == "file" else "streaming to"} '

@@ -133,7 +133,8 @@ class ModalNode(Node):
         except ParameterError as error:
             raise StartupError(f'{error} (from {self._files})')
         try:
-            self.current = solve_revision(parameters)
+            self.current = solve_revision(parameters,
+                                          simulated=RerunOutput.needs_response(parameters))
         except (ParameterError, UnstableError) as error:
             raise StartupError(f'startup parameters from {self._files}: {error}')
         self.publications = 0
@@ -250,10 +251,12 @@ class ModalNode(Node):
             candidate = self.parameters.replace(**values)
             # Every request that names a model, response or operation
             # parameter is published, even with unchanged values.
+            simulated = RerunOutput.needs_response(candidate)
             if needs_revision(self._specs[n].group for n in names if n in self._specs):
-                revision = solve_revision(candidate, self.published + 1, self.current)
+                revision = solve_revision(candidate, self.published + 1, self.current,
+                                          simulated)
             else:
-                revision = self.current.with_outputs(candidate)
+                revision = self.current.with_outputs(candidate, simulated)
         except ParameterError as error:
             # A change can break a rule of another parameter (planet_count
             # with the response length): name what was changed first.
@@ -290,10 +293,7 @@ class ModalNode(Node):
                 # Same revision: only the sinks change, and a newly opened
                 # one gets the current revision. (Not yet complete: its
                 # completion submits it with the sinks then current.)
-                self._rerun.submit(revision.number, self._policy.for_sink(revision.parameters),
-                                   revision.spectrum, reconfigure=True, plan=revision.response,
-                                   operation=revision.operation,
-                                   sensitivities=revision.sensitivities)
+                self._rerun.submit(revision, reconfigure=True)
         except Exception as error:  # noqa: B902 - an exception here would kill the node
             self.get_logger().error(f'publishing revision {revision.number} failed: '
                                     f'{type(error).__name__}: {error}')
@@ -351,9 +351,7 @@ class ModalNode(Node):
         if revision.sensitivities is not self._published_table:
             self._sensitivities.publish(sensitivities_message(revision.sensitivities))
             self._published_table = revision.sensitivities
-        self._rerun.submit(revision.number, self._policy.for_sink(p), spectrum,
-                           plan=revision.response, operation=revision.operation,
-                           sensitivities=revision.sensitivities)
+        self._rerun.submit(revision)
         self._operation.publish_revision(revision)
         logger = self.get_logger()
         if logger.get_effective_level() <= LoggingSeverity.DEBUG:

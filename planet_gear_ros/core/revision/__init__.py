@@ -44,17 +44,17 @@ class Revision:
         The parameter set.
     spectrum : Spectrum
         Its spectrum.
-    response : tuple or None
-        ``(excitation, sample_rate_hz, sample_count)`` of the simulated
-        response (:func:`~planet_gear_ros.core.revision.response_plan.response_plan`),
-        None while no Rerun sink simulates one.
+    response : ResponsePlan or None
+        The simulated response: excitation, sampling and its warnings
+        (:class:`~planet_gear_ros.core.revision.response_plan.ResponsePlan`),
+        None unless the revision was computed ``simulated``.
     warnings : tuple of str
         What the model does not enforce but a user should know (geometry,
         tooth counts).
     response_notes : tuple of str
         Warnings about the response: a sample rate that aliases excited
-        modes (also without a sink, where the rate was set), a clamped
-        automatic length.
+        modes (also where none is simulated, if the rate was set), a
+        clamped automatic length.
     operation : Operation or None
         None until :func:`complete_revision`. The gearbox in operation
         (:class:`~planet_gear_ros.core.revision.operation.Operation`):
@@ -77,27 +77,27 @@ class Revision:
     number: int
     parameters: object
     spectrum: object
-    response: tuple
+    response: object
     warnings: tuple
     response_notes: tuple
     operation: object
     at_speed: object = None
     sensitivities: object = None
 
-    def with_outputs(self, parameters):
+    def with_outputs(self, parameters, simulated=False):
         """
         Return this revision with the output settings (``rerun_*``) of ``parameters``.
 
-        The response is planned (and checked) anew: a sink switched on
-        needs one.
+        The response is planned (and checked) anew where it is now
+        ``simulated``: an output switched on needs one.
 
         Raises
         ------
         ParameterError
-            For a response length beyond the cap, now that a sink uses it.
+            For a response length beyond the cap, now that it is simulated.
 
         """
-        plan = check_response(parameters, self.spectrum)
+        plan = check_response(parameters, self.spectrum, simulated)
         return dataclasses.replace(self, parameters=parameters, response=plan,
                                    response_notes=response_notes(parameters, self.spectrum,
                                                                  plan))
@@ -114,7 +114,7 @@ def needs_revision(groups):
     return not set(groups) <= OUTPUT_GROUPS
 
 
-def compute_revision(parameters, number=0, previous=None):
+def compute_revision(parameters, number=0, previous=None, simulated=False):
     """
     Compute the revision of ``parameters``: :func:`solve_revision`, then :func:`complete_revision`.
 
@@ -128,6 +128,9 @@ def compute_revision(parameters, number=0, previous=None):
         The current (complete) revision: its spectrum is reused when no
         parameter of a solving group changed, its operation analysis when
         none of :data:`OPERATION_GROUPS` changed.
+    simulated : bool
+        Whether the response is simulated (an output, e.g. a Rerun sink,
+        asks for it): then it is planned and its length checked.
 
     Returns
     -------
@@ -141,10 +144,10 @@ def compute_revision(parameters, number=0, previous=None):
         is half computed.
 
     """
-    return complete_revision(solve_revision(parameters, number, previous), previous)
+    return complete_revision(solve_revision(parameters, number, previous, simulated), previous)
 
 
-def solve_revision(parameters, number=0, previous=None):
+def solve_revision(parameters, number=0, previous=None, simulated=False):
     """
     Return the part of a revision that can refuse ``parameters``, and the spectrum.
 
@@ -152,7 +155,8 @@ def solve_revision(parameters, number=0, previous=None):
     the warnings; ``operation`` and ``sensitivities`` are None until
     :func:`complete_revision`, which cannot refuse: a node answers and
     publishes the frequencies after this part alone. ``previous`` (complete
-    or not) lends its spectrum as in :func:`compute_revision`.
+    or not) lends its spectrum, and ``simulated`` plans the response, as in
+    :func:`compute_revision`.
 
     Raises
     ------
@@ -168,7 +172,7 @@ def solve_revision(parameters, number=0, previous=None):
         spectrum = modal_analysis(parameters)
         at_speed = (spectrum_at_speed(parameters) if carrier_speed(parameters) != 0.0
                     else None)
-    plan = check_response(parameters, spectrum)
+    plan = check_response(parameters, spectrum, simulated)
     warnings = tuple(parameters.formulation.warnings(parameters)) + tuple(
         parameter_warnings(parameters))
     return Revision(number, parameters, spectrum, plan, warnings,

@@ -12,6 +12,7 @@ response is simulated, and the warnings about it (a rate that aliases excited
 modes, a clamped automatic length).
 """
 
+import dataclasses
 import re
 
 import numpy as np
@@ -194,44 +195,67 @@ def excitation(text, spectrum):
                          'must be all_modes, mode K or impulse DOF', text)
 
 
+@dataclasses.dataclass(frozen=True)
+class ResponsePlan:
+    """
+    The free response a revision simulates, checked, and what to warn about it.
+
+    Attributes
+    ----------
+    excitation : Excitation
+        Its initial conditions (``response_excitation``, :func:`excitation`).
+    sample_rate_hz : float
+        The resolved sample rate f_s in Hz (:func:`sampling`).
+    sample_count : int
+        Samples, the first at t = 0.
+    aliasing : tuple of str
+        :func:`aliasing_warnings` of the excitation at this rate.
+    clamped : str
+        :func:`sampling_note`: the clamp of an automatic length, or ''.
+
+    """
+
+    excitation: Excitation
+    sample_rate_hz: float
+    sample_count: int
+    aliasing: tuple = ()
+    clamped: str = ''
+
+    @property
+    def notes(self):
+        """Return the warnings about this response: aliasing, then a clamped length."""
+        return self.aliasing + ((self.clamped,) if self.clamped else ())
+
+
 def response_plan(parameters, spectrum):
     """
-    Return the response that ``parameters`` ask for, checked.
+    Return the response that ``parameters`` ask for, checked, as a :class:`ResponsePlan`.
 
-    Returns
-    -------
-    (excitation, sample_rate_hz, sample_count) : (Excitation, float, int)
-        From ``response_excitation``, ``response_sample_rate_hz`` and
-        ``response_duration_s`` (see :func:`sampling`).
-
+    From ``response_excitation``, ``response_sample_rate_hz`` and
+    ``response_duration_s`` (see :func:`sampling`), with its warnings.
     """
-    rate, count = sampling(spectrum, parameters.modal_damping_ratio,
-                           parameters.response_sample_rate_hz, parameters.response_duration_s)
-    return excitation(parameters.response_excitation, spectrum), rate, count
+    p = parameters
+    rate, count = sampling(spectrum, p.modal_damping_ratio, p.response_sample_rate_hz,
+                           p.response_duration_s)
+    start = excitation(p.response_excitation, spectrum)
+    return ResponsePlan(start, rate, count, tuple(aliasing_warnings(spectrum, start, rate)),
+                        sampling_note(spectrum, p.modal_damping_ratio,
+                                      p.response_sample_rate_hz, p.response_duration_s))
 
 
-#: The settings that switch a Rerun sink on (each simulates the response).
-SINK_SETTINGS = ('rerun_recording_path', 'rerun_url', 'rerun_spawn')
-
-
-def response_used(parameters):
-    """Return True if a Rerun sink is on, i.e. something simulates the response."""
-    return any(getattr(parameters, name) for name in SINK_SETTINGS)
-
-
-def check_response(parameters, spectrum):
+def check_response(parameters, spectrum, simulated):
     """
     Check the response settings of ``parameters`` where they are used.
 
     ``response_excitation`` is always checked; the length (explicit
-    ``response_duration_s`` x rate) only when a Rerun sink would simulate
-    it (:func:`response_used`), so that no unused setting refuses a valid
+    ``response_duration_s`` x rate) only when the response is ``simulated``
+    (an output asks for it), so that no unused setting refuses a valid
     gearbox.
 
     Returns
     -------
-    tuple or None
-        The :func:`response_plan` where a sink uses it, else None.
+    ResponsePlan or None
+        The :func:`response_plan` where the response is simulated, else None.
 
     Raises
     ------
@@ -239,7 +263,7 @@ def check_response(parameters, spectrum):
         As :func:`response_plan` does.
 
     """
-    if response_used(parameters):
+    if simulated:
         return response_plan(parameters, spectrum)
     excitation(parameters.response_excitation, spectrum)
     return None
@@ -249,17 +273,13 @@ def response_notes(parameters, spectrum, plan):
     """
     Return the warnings about the response of ``parameters``.
 
-    Aliasing where a sample rate is planned (``plan``) or set explicitly;
-    the clamp of an automatic length where a sink plans one.
+    Those of ``plan`` where the response is planned (aliasing, a clamped
+    automatic length), else the aliasing of a sample rate set explicitly.
     """
-    p = parameters
-    rate = plan[1] if plan is not None else p.response_sample_rate_hz
-    notes = []
-    if rate:
-        start = plan[0] if plan is not None else excitation(p.response_excitation, spectrum)
-        notes += aliasing_warnings(spectrum, start, rate)
     if plan is not None:
-        clamped = sampling_note(spectrum, p.modal_damping_ratio, p.response_sample_rate_hz,
-                                p.response_duration_s)
-        notes += [clamped] if clamped else []
-    return tuple(notes)
+        return plan.notes
+    rate = parameters.response_sample_rate_hz
+    if not rate:
+        return ()
+    start = excitation(parameters.response_excitation, spectrum)
+    return tuple(aliasing_warnings(spectrum, start, rate))
