@@ -7,6 +7,7 @@ All topics are latched (reliable, transient local, depth 1): a subscriber
 that joins late still gets the current revision.
 """
 
+from planet_gear_ros.core.modal.at_speed import SpeedSpectrum
 from planet_gear_ros.core.operation.diagnostics import critical_speed_rows
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -66,7 +67,7 @@ def modes_message(spectrum):
     ``data[(i * n + j) * 2 + k]`` is part k of Φ[i, j].
     """
     dofs, modes = spectrum.modes.shape
-    if hasattr(spectrum, 'mode_parts'):
+    if isinstance(spectrum, SpeedSpectrum):
         return array_message(spectrum.mode_parts().ravel().tolist(),
                              [('dof', dofs), ('mode', modes), ('part', 2)])
     return array_message(spectrum.modes.ravel().tolist(), [('dof', dofs), ('mode', modes)])

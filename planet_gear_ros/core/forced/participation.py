@@ -109,7 +109,7 @@ def participation(spectrum, excitation, gyroscopic=None):
     modal = forces @ modes.conj()                                # φᴴ F
     total = modal.sum(axis=1)
     norm = np.linalg.norm(excitation.total_forces / np.sqrt(spectrum.mass_diagonal), axis=1)
-    speed = float(getattr(spectrum, 'carrier_speed', 0.0))
+    speed = float(spectrum.carrier_speed)
     scale = np.ones(modes.shape[1])
     if speed:
         omega = np.abs(np.imag(spectrum.eigenvalues))

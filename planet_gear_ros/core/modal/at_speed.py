@@ -47,69 +47,44 @@ import numpy as np
 
 from planet_gear_ros.core.formulations import CLASSES
 from planet_gear_ros.core.modal.batch import frequencies
-from planet_gear_ros.core.modal.modes import (Cluster, cluster_basis, cluster_runs,
+from planet_gear_ros.core.modal.modes import (BaseSpectrum, Cluster, cluster_basis, cluster_runs,
                                               mode_wave_numbers, PURE_CLASS_FRACTION,
                                               symmetry_shares)
-from planet_gear_ros.core.modal.spectrum import Spectrum
 from planet_gear_ros.core.modal.speed_problem import (SpeedProblem, STABILITY_TOLERANCE, TWO_PI,
                                                       UnstableAtSpeedError, within_blocks)
 
 _CLASS_NAMES = np.array(CLASSES + ('mixed', 'rigid'))
 
-__all__ = ['SpeedProblem', 'SpeedSpectrum', 'UnstableAtSpeedError', 'carrier_speed',
-           'frequencies_at_speed', 'spectrum_at_speed', 'speed_problem',
-           'unconstrained_frequencies']
+__all__ = ['SpeedSpectrum', 'carrier_speed', 'frequencies_at_speed', 'spectrum_at_speed',
+           'speed_problem', 'unconstrained_frequencies']
 
 
 @dataclasses.dataclass(frozen=True)
-class SpeedSpectrum:
+class SpeedSpectrum(BaseSpectrum):
     """
-    Spectrum at one carrier speed (fields as :class:`~.spectrum.Spectrum` where they agree).
+    Spectrum at one carrier speed (the fields of :class:`~.modes.BaseSpectrum`, and two more).
+
+    ``frequencies_hz`` are |Im λ| / 2π, the constrained rigid motions first,
+    at 0; ``eigenvalues`` λ = i ω in 1/s (ω ≥ 0; at rest,
+    ``Spectrum.eigenvalues`` holds ω² instead); ``modes`` complex φ,
+    q(t) = Re(φ e^{λ t}), φᴴ M φ = 1; ``classes`` also ``'rigid'`` for the
+    constrained rigid motions (the first ``rigid_count``).
 
     Attributes
     ----------
     carrier_speed : float
         Ω in rad/s.
-    frequencies_hz : ndarray, shape (n,)
-        |Im λ| / 2π in Hz, ascending; the constrained rigid motions first, at 0.
-        Members of a cluster share their mean.
-    eigenvalues : ndarray of complex, shape (n,)
-        λ = i ω in 1/s (ω ≥ 0), exactly 0 for the rigid motions. (At rest,
-        ``Spectrum.eigenvalues`` holds ω² instead.)
-    modes : ndarray of complex, shape (n, n)
-        Modes φ, q(t) = Re(φ e^{λ t}), φᴴ M φ = 1, one column per frequency.
-    clusters : tuple of Cluster
-    classes : tuple of str
-        ``'rotational'``, ``'translational'``, ``'planet'`` or ``'mixed'``;
-        ``'rigid'`` for the constrained rigid motions (the first ``rigid_count``).
-    class_fractions : ndarray, shape (n, 3)
-        Share of each mode's mass norm in each class subspace.
-    wave_numbers : ndarray of int, shape (n,)
-        Cyclic wave number of each mode, -1 where it has none.
-    dof_labels : tuple of str
-    mass_diagonal : ndarray, shape (n,)
     rigid_count : int
         Number of rigid motions constrained out (reported at 0 Hz).
 
     """
 
     carrier_speed: float
-    frequencies_hz: np.ndarray
-    eigenvalues: np.ndarray
-    modes: np.ndarray
-    clusters: tuple
-    classes: tuple
-    class_fractions: np.ndarray
-    wave_numbers: np.ndarray
-    dof_labels: tuple
-    mass_diagonal: np.ndarray
     rigid_count: int
-
-    table = Spectrum.table
 
     def to_dict(self):
         """JSON-ready summary: carrier speed, frequencies, clusters and DOF labels."""
-        return {'carrier_speed': self.carrier_speed, **Spectrum.to_dict(self),
+        return {'carrier_speed': self.carrier_speed, **BaseSpectrum.to_dict(self),
                 'rigid_modes_removed': self.rigid_count}
 
     def mode_parts(self):
@@ -197,9 +172,10 @@ def spectrum_at_speed(parameters, speed=None, problem=None):
     listed = frequencies_hz.tolist()
     clusters = Cluster.of_runs(runs, [listed[start] for start, _ in runs], classes)
     z *= problem.scale[:, None]
-    return SpeedSpectrum(speed, frequencies_hz, 1j * omega, z, clusters, classes, fractions,
+    return SpeedSpectrum(frequencies_hz, 1j * omega, z, clusters, classes, fractions,
                          mode_wave_numbers(wave_shares, mixed), model.dof_labels,
-                         model.mass_diagonal, problem.rigid.shape[1])
+                         model.mass_diagonal, carrier_speed=speed,
+                         rigid_count=problem.rigid.shape[1])
 
 
 def frequencies_at_speed(parameters, speeds, classes=False):

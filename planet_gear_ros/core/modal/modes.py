@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-What every spectrum shares: clusters of multiple eigenvalues, their bases, classes.
+What every spectrum shares: its fields, clusters, their bases and classes.
 
 Tolerances (derived in ``doc/model.md``):
 
@@ -20,7 +20,8 @@ vectors, the symmetry coordinates of the formulation (``Model.symmetry``),
 with pivoted Gram-Schmidt. For equally spaced planets each basis vector is
 then symmetry-adapted: it lies in one cyclic wave number and one class
 (:func:`symmetry_shares`, :func:`mode_wave_numbers`). The spectrum at rest
-(:mod:`.spectrum`) and at carrier speed (:mod:`.at_speed`) both build on this.
+(:mod:`.spectrum`) and at carrier speed (:mod:`.at_speed`) both build on this,
+and both are a :class:`BaseSpectrum`.
 """
 
 import dataclasses
@@ -83,6 +84,69 @@ class Cluster:
             fields['frequency_hz'], fields['classes'] = frequency, classes[start:stop]
             clusters.append(cluster)
         return tuple(clusters)
+
+
+@dataclasses.dataclass(frozen=True)
+class BaseSpectrum:
+    """
+    What every spectrum holds: at rest (:class:`~.spectrum.Spectrum`) and at speed.
+
+    The spectrum at carrier speed is :class:`~.at_speed.SpeedSpectrum`; the
+    subclasses say what ``eigenvalues`` and ``modes`` are.
+
+    Attributes
+    ----------
+    frequencies_hz : ndarray, shape (n,)
+        Natural frequencies in Hz, ascending, 0 for rigid modes; the members
+        of a cluster share their mean.
+    eigenvalues : ndarray, shape (n,)
+        One per frequency, exactly 0 for the rigid modes.
+    modes : ndarray, shape (n, n)
+        One column per frequency, normalised to the mass matrix.
+    clusters : tuple of Cluster
+    classes : tuple of str
+        ``'rotational'``, ``'translational'``, ``'planet'`` or ``'mixed'``.
+    class_fractions : ndarray, shape (n, 3)
+        Share of each mode's mass norm (kinetic energy norm) in each class
+        subspace.
+    wave_numbers : ndarray of int, shape (n,)
+        Cyclic wave number of each mode (0 rotational, 1 translational,
+        k ≥ 2 planet), -1 where the mode has none (mixed, unequal spacing).
+    dof_labels : tuple of str
+    mass_diagonal : ndarray, shape (n,)
+        Diagonal of M, for projections onto the modes (Φᵀ M).
+
+    """
+
+    frequencies_hz: np.ndarray
+    eigenvalues: np.ndarray
+    modes: np.ndarray
+    clusters: tuple
+    classes: tuple
+    class_fractions: np.ndarray
+    wave_numbers: np.ndarray
+    dof_labels: tuple
+    mass_diagonal: np.ndarray
+
+    def to_dict(self):
+        """JSON-ready summary: frequencies, clusters and DOF labels."""
+        return {
+            'frequencies_hz': self.frequencies_hz.tolist(),
+            'clusters': [{'frequency_hz': c.frequency_hz, 'multiplicity': c.multiplicity,
+                          'classes': list(c.classes), 'start': c.start}
+                         for c in self.clusters],
+            'classes': list(self.classes),
+            'dof_labels': list(self.dof_labels),
+        }
+
+    def table(self):
+        """Readable table: index, frequency, multiplicity, class."""
+        lines = [f'{"#":>3}  {"frequency / Hz":>14}  {"mult.":>5}  class']
+        for cluster in self.clusters:
+            for i in cluster.indices:
+                lines.append(f'{i + 1:>3}  {self.frequencies_hz[i]:>14.2f}  '
+                             f'{cluster.multiplicity:>5}  {self.classes[i]}')
+        return '\n'.join(lines)
 
 
 def zero_threshold(lowest, highest, size):

@@ -22,7 +22,7 @@ import dataclasses
 import numpy as np
 
 from planet_gear_ros.core.formulations import CLASSES
-from planet_gear_ros.core.modal.modes import (Cluster, cluster_basis, cluster_runs,
+from planet_gear_ros.core.modal.modes import (BaseSpectrum, Cluster, cluster_basis, cluster_runs,
                                               mode_wave_numbers, PURE_CLASS_FRACTION,
                                               ROUNDING_FACTOR, symmetry_shares, zero_threshold)
 
@@ -59,61 +59,16 @@ class UnstableError(ValueError):
 
 
 @dataclasses.dataclass(frozen=True)
-class Spectrum:
+class Spectrum(BaseSpectrum):
     """
-    Free-vibration spectrum of one model.
+    Free-vibration spectrum of one model at rest (the fields of :class:`~.modes.BaseSpectrum`).
 
-    Attributes
-    ----------
-    frequencies_hz : ndarray, shape (n,)
-        Natural frequencies f = ω / 2π in Hz, ascending, 0 for rigid modes.
-    eigenvalues : ndarray, shape (n,)
-        ω² in (rad/s)², rigid modes exactly 0.
-    modes : ndarray, shape (n, n)
-        Mass-normalised mode shapes Φ, one column per frequency.
-    clusters : tuple of Cluster
-    classes : tuple of str
-        ``'rotational'``, ``'translational'``, ``'planet'`` or ``'mixed'``.
-    class_fractions : ndarray, shape (n, 3)
-        Share of each mode's kinetic energy norm in each class subspace.
-    wave_numbers : ndarray of int, shape (n,)
-        Cyclic wave number of each mode (0 rotational, 1 translational,
-        k ≥ 2 planet), -1 where the mode has none (mixed, unequal spacing).
-    dof_labels : tuple of str
-    mass_diagonal : ndarray, shape (n,)
-        Diagonal of M, for projections onto the modes (Φᵀ M).
-
+    ``frequencies_hz`` are f = ω / 2π; ``eigenvalues`` ω² in (rad/s)²;
+    ``modes`` the real mass-normalised mode shapes Φ, Φᵀ M Φ = I.
     """
 
-    frequencies_hz: np.ndarray
-    eigenvalues: np.ndarray
-    modes: np.ndarray
-    clusters: tuple
-    classes: tuple
-    class_fractions: np.ndarray
-    wave_numbers: np.ndarray
-    dof_labels: tuple
-    mass_diagonal: np.ndarray
-
-    def to_dict(self):
-        """JSON-ready summary: frequencies, clusters and DOF labels."""
-        return {
-            'frequencies_hz': self.frequencies_hz.tolist(),
-            'clusters': [{'frequency_hz': c.frequency_hz, 'multiplicity': c.multiplicity,
-                          'classes': list(c.classes), 'start': c.start}
-                         for c in self.clusters],
-            'classes': list(self.classes),
-            'dof_labels': list(self.dof_labels),
-        }
-
-    def table(self):
-        """Readable table: index, frequency, multiplicity, class."""
-        lines = [f'{"#":>3}  {"frequency / Hz":>14}  {"mult.":>5}  class']
-        for cluster in self.clusters:
-            for i in cluster.indices:
-                lines.append(f'{i + 1:>3}  {self.frequencies_hz[i]:>14.2f}  '
-                             f'{cluster.multiplicity:>5}  {self.classes[i]}')
-        return '\n'.join(lines)
+    #: Ω in rad/s of a spectrum at rest, as :class:`~.at_speed.SpeedSpectrum` has it.
+    carrier_speed = 0.0
 
 
 def mass_weighted_stiffness(model):
