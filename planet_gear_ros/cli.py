@@ -54,7 +54,6 @@ from planet_gear_ros import cli_design, cli_forced
 from planet_gear_ros.core.modal.at_speed import (carrier_speed, spectrum_at_speed,
                                                  unconstrained_frequencies)
 from planet_gear_ros.core.modal.spectrum import modal_analysis, UnstableError
-from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LEVEL_NAMES,
                                                         resonance_status)
 from planet_gear_ros.core.operation.resonance import SpeedError
@@ -64,6 +63,7 @@ from planet_gear_ros.core.params_file import (load_ros_yaml, parse_text, read_pa
                                               unmatched_file_warning)
 from planet_gear_ros.core.revision import compute_revision
 from planet_gear_ros.core.schema import ParameterError
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 
 #: The node whose parameters and status the CLI reproduces (rcl's section rules,
 #: the default hardware_id).

@@ -23,9 +23,9 @@ import numpy as np
 from planet_gear_ros.core.forced.runup import (find_peaks, required_margin_percent, run_up,
                                                speed_grid)
 from planet_gear_ros.core.forced.steady import ForcedModel, participation_at
-from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.operation.resonance import check_speed, SpeedError
 from planet_gear_ros.core.schema import ParameterError
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 
 #: Clusters listed per harmonic in the text output.
 LISTED_CLUSTERS = 6

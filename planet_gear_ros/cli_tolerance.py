@@ -16,8 +16,7 @@ import math
 import sys
 
 from planet_gear_ros.core.schema import ParameterError
-
-RPM_PER_RAD_S = 30.0 / math.pi
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 
 
 def add_command(commands, common, add_cluster_options):

@@ -15,7 +15,7 @@ import pytest
 from planet_gear_ros.core import Parameters
 from planet_gear_ros.core.forced.runup import find_peaks, run_up
 from planet_gear_ros.core.forced.steady import ForcedModel
-from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -8,7 +8,7 @@ from scipy.integrate import solve_ivp
 
 from planet_gear_ros.core import Parameters
 from planet_gear_ros.core.forced.steady import direct_amplitudes, ForcedModel
-from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 
 #: The paper's fixed carrier, and Lin & Parker with the ring held (the carrier turns).
 CASES = {

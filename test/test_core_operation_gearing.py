@@ -9,9 +9,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from planet_gear_ros.core.operation.gearing import (Gearing, is_equally_spaced,
-                                                    OPERATION_SCHEMA, Phasing, validate,
-                                                    warnings)
+from planet_gear_ros.core.operation.gearing import (Gearing, is_equally_spaced, OPERATION_SCHEMA,
+                                                    Phasing, validate, warnings)
 from planet_gear_ros.core.parameters import ParameterError, schema_of
 
 # The operation defaults of the paper's model (its fixed carrier is held).

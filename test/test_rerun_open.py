@@ -4,8 +4,8 @@
 
 import numpy as np
 from planet_gear_ros.core import Parameters
-from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.revision import compute_revision
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 from planet_gear_ros.rerun_output import record_file
 from planet_gear_ros.rerun_output.campbell import CLASS_COLORS, record_campbell
 from planet_gear_ros.rerun_output.campbell_chart import BOUNDS, campbell_chart

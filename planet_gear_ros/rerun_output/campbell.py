@@ -45,7 +45,7 @@ Entity layout
 
 import numpy as np
 
-from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 from planet_gear_ros.rerun_output.campbell_chart import BOUNDS, campbell_chart
 from planet_gear_ros.rerun_output.chart import AXIS_COLOR, GRID_COLOR
 from planet_gear_ros.rerun_output.columns import one_row

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 from planet_gear_ros.rerun_output.chart import nice_step
 
 WIDTH = 10.0

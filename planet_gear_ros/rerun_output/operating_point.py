@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 from planet_gear_ros.rerun_output.campbell import CHART
 from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
 

@@ -38,8 +38,9 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.operation.gearing import Gearing, TWO_PI
+from planet_gear_ros.core.operation.gearing import Gearing
 from planet_gear_ros.core.schema import ParameterError, ParameterSpec
+from planet_gear_ros.core.units import TWO_PI
 
 MICROMETRE = 1e-6
 #: Share of a mesh cycle within which a planet counts as fitting the assembly condition.

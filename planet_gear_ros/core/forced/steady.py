@@ -40,7 +40,8 @@ from planet_gear_ros.core.forced.excitation import (assembly_warnings, check_dam
 from planet_gear_ros.core.forced.participation import participation
 from planet_gear_ros.core.modal.at_speed import spectrum_at_speed
 from planet_gear_ros.core.modal.spectrum import modal_analysis
-from planet_gear_ros.core.operation.gearing import Gearing, TWO_PI
+from planet_gear_ros.core.operation.gearing import Gearing
+from planet_gear_ros.core.units import TWO_PI
 
 #: Samples of one mesh period per harmonic for the extremes of f(t), before Newton.
 SAMPLES_PER_HARMONIC = 32

@@ -50,8 +50,9 @@ from planet_gear_ros.core.modal.batch import frequencies
 from planet_gear_ros.core.modal.modes import (BaseSpectrum, Cluster, cluster_basis, cluster_runs,
                                               mode_wave_numbers, PURE_CLASS_FRACTION,
                                               symmetry_shares)
-from planet_gear_ros.core.modal.speed_problem import (SpeedProblem, STABILITY_TOLERANCE, TWO_PI,
+from planet_gear_ros.core.modal.speed_problem import (SpeedProblem, STABILITY_TOLERANCE,
                                                       UnstableAtSpeedError, within_blocks)
+from planet_gear_ros.core.units import TWO_PI
 
 _CLASS_NAMES = np.array(CLASSES + ('mixed', 'rigid'))
 

@@ -28,8 +28,8 @@ from planet_gear_ros.core.modal.modes import cluster_runs, zero_threshold
 from planet_gear_ros.core.modal.spectrum import model_eigen, solve
 from planet_gear_ros.core.parameters import Parameters, specs_of
 from planet_gear_ros.core.schema import ParameterError
+from planet_gear_ros.core.units import TWO_PI
 
-TWO_PI = 2 * np.pi
 #: Class code in :attr:`Sweep.classes` where no class is given (padding,
 #: invalid or unstable rows, rows solved by the general path).
 NO_CLASS = -1

@@ -28,16 +28,15 @@ import functools
 import numpy as np
 
 from planet_gear_ros.core.modal.spectrum import UnstableError
+from planet_gear_ros.core.units import RPM_PER_RAD_S, TWO_PI
 
 STABILITY_TOLERANCE = 1e-8
 #: Couplings between symmetry blocks below this share of a matrix's largest
 #: entry are rounding (symmetry makes them 0).
 COUPLING_TOLERANCE = 1e-12
-TWO_PI = 2 * np.pi
 #: Layouts kept (one per planet count in practice).
 LAYOUT_CACHE_SIZE = 64
 _LAYOUTS = {}
-RPM_PER_RAD_S = 30.0 / np.pi
 
 
 class UnstableAtSpeedError(UnstableError):

@@ -25,9 +25,8 @@ import numpy as np
 
 from planet_gear_ros.core.modal import at_speed
 from planet_gear_ros.core.modal.spectrum import modal_analysis
-from planet_gear_ros.core.operation.gearing import MODE_CLASSES, TWO_PI
-
-RPM_PER_RAD_S = 60.0 / TWO_PI
+from planet_gear_ros.core.operation.gearing import MODE_CLASSES
+from planet_gear_ros.core.units import RPM_PER_RAD_S
 
 
 @dataclasses.dataclass(frozen=True)

@@ -15,8 +15,9 @@ name is '<node name>: <task>', hardware_id identifies the device.
 import dataclasses
 import math
 
-from planet_gear_ros.core.operation.gearing import MODE_CLASSES, TWO_PI
+from planet_gear_ros.core.operation.gearing import MODE_CLASSES
 from planet_gear_ros.core.operation.resonance import ERROR, OK, STALE, WARN
+from planet_gear_ros.core.units import TWO_PI
 
 LEVEL_NAMES = ('OK', 'WARN', 'ERROR', 'STALE')
 #: Task name of the resonance status; the node prefixes '<node name>: '.

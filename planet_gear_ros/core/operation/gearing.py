@@ -27,11 +27,11 @@ import numpy as np
 
 from planet_gear_ros.core.formulations import CLASSES
 from planet_gear_ros.core.schema import ParameterError, ParameterSpec
+from planet_gear_ros.core.units import TWO_PI
 
 MEMBERS = ('sun', 'carrier', 'ring')
 #: Mode classes of the spectrum, plus 'mixed'; the index is the class code.
 MODE_CLASSES = CLASSES + ('mixed',)
-TWO_PI = 2.0 * math.pi
 
 OPERATION_SCHEMA = (
     ParameterSpec('sun_teeth', 'int', 20, '', 'z_s', 1, 10000, 'operation',

@@ -30,8 +30,9 @@ from planet_gear_ros.core.modal import at_speed
 from planet_gear_ros.core.modal.speed_problem import UnstableAtSpeedError
 from planet_gear_ros.core.operation.campbell import (Campbell, campbell_data, speed_spectra,
                                                      SpeedSpectra, StabilityLimit)
-from planet_gear_ros.core.operation.gearing import Gearing, is_equally_spaced, Phasing, TWO_PI
+from planet_gear_ros.core.operation.gearing import Gearing, is_equally_spaced, Phasing
 from planet_gear_ros.core.operation.resonance import critical_speeds, MarginTable
+from planet_gear_ros.core.units import TWO_PI
 
 #: Relative width of the bracket in which the first unstable speed is bisected.
 LIMIT_TOLERANCE = 1e-6
