@@ -4,6 +4,8 @@
 # make run    venv + install, start modal_node on config/gearbox.yaml
 # make test   venv + install, run the pytest suite
 # make bench  venv + install, run bench/run_all.py
+# make docs   venv + install, renew the generated blocks of the docs, build doc/ (Sphinx,
+#             MyST Markdown, warnings as errors) into build/docs; open build/docs/index.html
 # The venv is laid out like a ROS install prefix (AMENT_PREFIX_PATH=.venv).
 
 PYTHON ?= $(shell command -v python3.11 2>/dev/null || command -v python3)
@@ -17,7 +19,7 @@ export AMENT_PREFIX_PATH := $(abspath $(VENV))
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
-.PHONY: venv install run test bench clean
+.PHONY: venv install run test bench docs clean
 
 venv: $(VENV)/.stamp
 
@@ -50,6 +52,10 @@ test: install
 
 bench: install
 	$(VPY) bench/run_all.py
+
+docs: install
+	$(VPY) doc/generated_blocks.py
+	$(VPY) -m sphinx -W --keep-going -q -b html doc build/docs
 
 clean:
 	rm -rf $(VENV) build install log recordings *.egg-info .pytest_cache \
