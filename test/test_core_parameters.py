@@ -201,6 +201,6 @@ def test_core_imports_nothing_from_ros_or_rerun():
 
 
 @pytest.mark.parametrize('model', sorted(FORMULATIONS))
-def test_readme_parameter_table_is_the_schema(model):
-    readme = (ROOT / 'README.md').read_text(encoding='utf-8')
-    assert to_markdown_table(model) in readme
+def test_parameter_reference_table_is_the_schema(model):
+    page = (ROOT / 'doc' / 'reference' / 'parameters.md').read_text(encoding='utf-8')
+    assert to_markdown_table(model) in page
