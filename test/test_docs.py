@@ -60,3 +60,14 @@ def test_cli_reference_has_the_help_of_every_command():
     page = (DOC / 'reference' / 'cli.md').read_text(encoding='utf-8')
     documented = re.findall(r'<!-- generated text: (\w*) ?--help -->', page)
     assert documented == [''] + commands
+
+
+def test_links_of_the_readmes_point_to_files():
+    # README.md and bench/README.md are read on GitHub, outside the Sphinx build.
+    broken = []
+    for page in (ROOT / 'README.md', ROOT / 'bench' / 'README.md'):
+        text = page.read_text(encoding='utf-8')
+        for target in re.findall(r'\]\(([^)#\s]+)(?:#[^)]*)?\)', text):
+            if '://' not in target and not (page.parent / target).exists():
+                broken.append(f'{page.relative_to(ROOT)}: {target}')
+    assert not broken
