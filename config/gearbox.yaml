@@ -78,8 +78,16 @@
     margin_error_percent: 5.0
     # deadband of the status: a WARN or ERROR clears only once the margin exceeds its threshold by this many points; unit %; range [0, 100]
     margin_hysteresis_percent: 1.0
-    # hardware_id of the resonance status on /diagnostics
-    diagnostic_hardware_id: planetary_gearbox
+    # hardware_id of the resonance status on /diagnostics; empty = the node's fully qualified name (e.g. /rig1/modal_node), distinct per rig
+    diagnostic_hardware_id: ''
+    # peak static transmission error of each sun-planet mesh along its line of action, one value per mesh harmonic 1, 2, ... (at least one, at most 50; harmonics past the list have none, values past mesh_harmonics are not used); drives the forced response (response, runup); symbol e_s,l; unit um; range [0, 10000]
+    sun_mesh_te_um: [2.0, 0.6, 0.2]
+    # peak static transmission error of each ring-planet mesh, one value per mesh harmonic 1, 2, ... as sun_mesh_te_um; symbol e_r,l; unit um; range [0, 10000]
+    ring_mesh_te_um: [2.0, 0.6, 0.2]
+    # lag of the ring-planet mesh behind the sun-planet mesh of the same planet, in mesh cycles (Parker & Lin 2004: set by the tooth geometry); symbol gamma_rs; unit cycles; range [0, 1]
+    ring_mesh_phase: 0.0
+    # static torque on the driven member: gives the static mesh forces (equal load sharing) and with them the dynamic factor; 0 = no factor; symbol T_in; unit N*m; range [0, 1e+08]
+    input_torque: 10000.0
     # read-only, set by model: the column order of the topic frequency_sensitivities (the continuous gearbox parameters of the model)
     sensitivity_parameters: [ring_mesh_stiffness, sun_mesh_stiffness, radial_mesh_stiffness, mesh_force, pressure_angle_deg, pin_stiffness, sun_support_stiffness, ring_radius, planet_radius, sun_radius, planet_mass, sun_mass, ring_inertia, planet_inertia, sun_inertia]
     # parameters fitted to the frequencies received on measured_frequencies, names of sensitivity_parameters; empty = no fitting
@@ -96,5 +104,9 @@
     rerun_recording_dir: ''
     # read-only: let rerun_recording_path name an existing Rerun recording (overwritten); other existing files are never overwritten
     rerun_recording_overwrite: false
+    # read-only: most bytes one recording file may hold (1 MB = 1e6 bytes); at it the file is finalised and recording stops until rerun_recording_path changes; unit MB; range [0.01, 1e+07]
+    rerun_recording_max_mb: 1024.0
+    # read-only: most bytes the files directly in rerun_recording_dir may hold together; no recording starts or grows past it; unit MB; range [0.01, 1e+08]
+    rerun_recording_dir_max_mb: 10240.0
     # read-only: let rerun_url name a host that is not loopback (127.0.0.0/8, ::1, localhost)
     rerun_allow_remote_url: false

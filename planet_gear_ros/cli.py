@@ -8,7 +8,10 @@ Commands
 spectrum
     Print the spectrum as a table, or as JSON with ``--json``; at the
     ``carrier_speed`` of a model that has one, when it is not 0, the
-    spectrum at that speed (frequencies |Im λ| / 2π).
+    spectrum at that speed (frequencies |Im λ| / 2π), its rigid motions
+    constrained out (class ``rigid``, JSON ``rigid_modes_removed``);
+    ``--unconstrained``: the papers' equation as printed, rigid motions kept
+    (each a real, divergent pair λ = ±a at 0 Hz).
 config
     Print the parameters as a ROS params file (config/gearbox.yaml), or with
     ``--markdown`` the schema as the README's table.
@@ -28,9 +31,16 @@ fit
 sweep
     Natural frequencies of a grid (or ``--random`` set) of designs, streamed
     to CSV (``--out``) and optionally plotted in Rerun (``--rerun``).
+response
+    The steady state driven by the meshes' transmission error at one speed
+    (``--speed RPM``): driven clusters, mesh forces, dynamic factor.
+runup
+    Resonance peaks of the mesh forces over the speed range with their
+    amplification factors; ``--out`` writes the order curves as CSV.
 
 Invalid input exits with status 2 and one line naming the parameter and the
-rule it broke.
+rule it broke. So does a ``campbell`` range that reaches a speed where the
+model is unstable: what was computed below that speed is printed first.
 
 """
 
@@ -40,13 +50,14 @@ import math
 import os
 import sys
 
-from planet_gear_ros import cli_design
+from planet_gear_ros import cli_design, cli_forced
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LEVEL_NAMES,
                                                         resonance_status)
 from planet_gear_ros.core.operation.resonance import SpeedError
 from planet_gear_ros.core.parameters import Parameters, specs_of
-from planet_gear_ros.core.gyroscopic import carrier_speed, spectrum_at_speed
+from planet_gear_ros.core.gyroscopic import (carrier_speed, spectrum_at_speed,
+                                             unconstrained_frequencies)
 from planet_gear_ros.core.params_file import (load_ros_yaml, parse_text, read_params_file,
                                               to_markdown_table, to_ros_yaml,
                                               unmatched_file_warning)
@@ -54,6 +65,8 @@ from planet_gear_ros.core.revision import compute_revision
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.spectrum import modal_analysis, UnstableError
 
+#: The node whose parameters and status the CLI reproduces (rcl's section rules,
+#: the default hardware_id).
 NODE = '/modal_node'
 
 
@@ -96,6 +109,9 @@ def _parser():
                         help='override one parameter (repeatable)')
     show = commands.add_parser('spectrum', parents=[common], help='print the spectrum')
     show.add_argument('--json', action='store_true', help='print JSON instead of a table')
+    show.add_argument('--unconstrained', action='store_true',
+                      help="at a carrier speed: the papers' equation, rigid motions not "
+                      'constrained out')
     config = commands.add_parser('config', parents=[common],
                                  help='print the parameters as a ROS params file')
     config.add_argument('--markdown', action='store_true',
@@ -112,6 +128,7 @@ def _parser():
     campbell.add_argument('--speed', metavar='RPM',
                           help="print the resonance status at this speed of the driven member")
     cli_design.add_commands(commands, common)
+    cli_forced.add_commands(commands, common)
     return parser
 
 
@@ -138,7 +155,7 @@ def _campbell(parameters, arguments):
         record_campbell(operation, arguments.out)
     if arguments.speed is not None:
         status = resonance_status(_speed_rad_s(arguments.speed, operation),
-                                  hardware_id=parameters.diagnostic_hardware_id)
+                                  hardware_id=parameters.diagnostic_hardware_id or NODE)
         if arguments.json:
             print(json.dumps({'level': status.level, 'level_name': LEVEL_NAMES[status.level],
                               'name': status.name, 'message': status.message,
@@ -154,13 +171,35 @@ def _campbell(parameters, arguments):
     else:
         g, records = operation.gearing, operation.critical_speeds
         excited = sum(not r.suppressed for r in records)
-        top = parameters.max_input_speed * RPM_PER_RAD_S
+        top = operation.margins.max_speed * RPM_PER_RAD_S
         print(f'{g.driven} driven, {g.held} held: mesh frequency f_m = '
               f'{g.mesh_hz_per_rad_s:.6g} Hz per rad/s ({g.mesh_hz_per_rad_s / RPM_PER_RAD_S:.6g}'
               f' Hz per rpm); harmonics 1..{parameters.mesh_harmonics}; {len(records)} '
               f'critical speeds in [0, {top:.0f}] rpm, {excited} excited, '
               f'{len(records) - excited} suppressed by phasing')
-        print(critical_speed_table(records))
+        print(critical_speed_table(records, operation.stability_limit))
+    if operation.stability_limit is not None:
+        limit = operation.stability_limit
+        raise ParameterError('max_input_speed', 'must stay below the first unstable speed, '
+                             f'{limit.speed:.6g} rad/s ({limit.speed * RPM_PER_RAD_S:.6g} rpm)'
+                             f': {limit.message}', parameters.max_input_speed)
+
+
+def _unconstrained(parameters, as_json):
+    """Print the papers' spectrum at speed, rigid motions kept (``spectrum --unconstrained``)."""
+    speed = carrier_speed(parameters)
+    frequencies, rates = unconstrained_frequencies(parameters)
+    if as_json:
+        print(json.dumps({'carrier_speed': speed, 'frequencies_hz': frequencies.tolist(),
+                          'real_eigenvalues': rates.tolist(), 'rigid_modes_removed': 0},
+                         indent=2))
+        return
+    print(f'# at carrier speed {speed:g} rad/s ({speed * 30 / math.pi:.6g} rpm), the papers\' '
+          'equation unconstrained; real pairs lambda = +-'
+          f'{", ".join(f"{a:.6g}" for a in rates) or "none"} 1/s (rigid motions, 0 Hz)')
+    print(f'{"#":>3}  {"frequency / Hz":>14}')
+    for number, frequency in enumerate(frequencies, 1):
+        print(f'{number:>3}  {frequency:>14.2f}')
 
 
 def main(argv=None):
@@ -180,6 +219,10 @@ def main(argv=None):
             _campbell(parameters, arguments)
         elif arguments.command in cli_design.COMMANDS:
             cli_design.COMMANDS[arguments.command](parameters, arguments)
+        elif arguments.command in cli_forced.COMMANDS:
+            cli_forced.COMMANDS[arguments.command](parameters, arguments)
+        elif arguments.unconstrained and carrier_speed(parameters) != 0.0:
+            _unconstrained(parameters, arguments.json)
         else:
             speed = carrier_speed(parameters)
             result = (spectrum_at_speed(parameters) if speed != 0.0

@@ -3,6 +3,8 @@
 """
 The design commands of the command line: ``sensitivity``, ``fit``, ``sweep``.
 
+``tolerance`` is registered here too, from :mod:`.cli_tolerance`.
+
 Registered by :mod:`planet_gear_ros.cli`; every option error is a
 ParameterError naming the option and the rule (one line, exit status 2).
 """
@@ -11,6 +13,7 @@ import contextlib
 import json
 import sys
 
+from planet_gear_ros import cli_tolerance
 from planet_gear_ros.core.params_file import to_ros_yaml
 from planet_gear_ros.core.schema import ParameterError
 
@@ -19,7 +22,7 @@ QUANTITY_UNITS = {'frequency': 'df/dp in Hz per unit of p',
 
 
 def add_commands(commands, common):
-    """Add the parsers of ``sensitivity``, ``fit`` and ``sweep`` to ``commands``."""
+    """Add the parsers of ``sensitivity``, ``fit``, ``sweep`` and ``tolerance`` to ``commands``."""
     show = commands.add_parser('sensitivity', parents=[common],
                                help='exact df/dp of every mode for every continuous parameter')
     show.add_argument('--json', action='store_true',
@@ -52,11 +55,24 @@ def add_commands(commands, common):
     sweep.add_argument('--seed', metavar='S', default='0', help='seed of --random (default 0)')
     sweep.add_argument('--chunk', metavar='N', default=None,
                        help='designs per chunk (default 16384)')
-    sweep.add_argument('--out', metavar='FILE.csv', required=True, help="CSV file, '-' = stdout")
+    sweep.add_argument('--out', metavar='FILE', required=True,
+                       help="CSV file ('-' = stdout), or Parquet where it ends in .parquet")
     sweep.add_argument('--rerun', metavar='FILE.rrd',
                        help='also write a Rerun recording: frequencies over one parameter')
     sweep.add_argument('--rerun-axis', metavar='NAME',
                        help='the parameter plotted on the abscissa (default: first --vary)')
+    add_cluster_options(sweep)
+    cli_tolerance.add_command(commands, common, add_cluster_options)
+
+
+def add_cluster_options(parser):
+    """Add ``--workers`` and ``--scheduler`` (dask.distributed) to ``parser``."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument('--workers', metavar='N',
+                       help='solve the chunks on a local Dask cluster of N worker processes')
+    where.add_argument('--scheduler', metavar='ADDRESS',
+                       help='solve the chunks on the Dask cluster of this scheduler, '
+                            'e.g. tcp://10.0.0.5:8786')
 
 
 def _numbers(option, text, kind=float):
@@ -68,7 +84,7 @@ def _numbers(option, text, kind=float):
     return values
 
 
-def _integer(option, text, low):
+def integer(option, text, low):
     try:
         value = int(text)
     except ValueError:
@@ -146,14 +162,15 @@ def fit(parameters, arguments):
 
 
 def sweep(parameters, arguments):
-    """Run the sweep to ``--out`` (CSV) and ``--rerun``; report the counts on stderr."""
-    from planet_gear_ros.core.batch import sweep as solve_batch
+    """Run the sweep to ``--out`` (CSV or Parquet) and ``--rerun``; report the counts on stderr."""
     from planet_gear_ros.core.design import sweep as design
+    from planet_gear_ros.core.design.sweep_job import SweepJob
     specs = design.sweep_specs(parameters)
     axes = design.parse_axes(arguments.vary, specs)
-    random = None if arguments.random is None else _integer('--random', arguments.random, 1)
-    seed = _integer('--seed', arguments.seed, 0)
-    chunk = design.CHUNK if arguments.chunk is None else _integer('--chunk', arguments.chunk, 1)
+    random = None if arguments.random is None else integer('--random', arguments.random, 1)
+    seed = integer('--seed', arguments.seed, 0)
+    chunk = design.CHUNK if arguments.chunk is None else integer('--chunk', arguments.chunk, 1)
+    where = cluster(arguments)
     if random is None:
         design.grid_size(axes)  # a continuous range without a count is refused here
     plotted = arguments.rerun_axis or axes[0].name
@@ -161,27 +178,23 @@ def sweep(parameters, arguments):
         raise ParameterError('--rerun-axis', 'must be one of the --vary parameters '
                              f'({", ".join(axis.name for axis in axes)})', plotted)
     modes = design.mode_count(parameters, axes)
-    total = design.design_count(axes, random)
-
-    def solve(columns):
-        return solve_batch(columns, base=parameters)
+    job = SweepJob(tuple(axes), parameters, random, seed, chunk)
     with contextlib.ExitStack() as stack:
-        stream = stack.enter_context(_output(arguments.out, '--out'))
-        writers = [design.CsvWriter(stream, axes, modes)]
+        writers = [_sweep_writer(stack, arguments.out, axes, modes)]
         plot = None
         if arguments.rerun:
             from planet_gear_ros.rerun_output import sweep as plots
             from planet_gear_ros.rerun_output.files import recording_file
-            name, _ = plots.timeline(axes[[a.name for a in axes].index(plotted)],
-                                     specs[plotted])
+            name = plots.timeline(axes[[a.name for a in axes].index(plotted)],
+                                  specs[plotted])[0]
             rr, recording = stack.enter_context(recording_file(
                 arguments.rerun, 'sweep', lambda: plots.blueprint(name), option='--rerun'))
             plot = plots.SweepPlot(rr, recording, axes, plotted, specs, modes,
                                    random=random is not None)
             writers.append(plot)
-        with _progress(total) as bar:
-            counts = design.run(axes, solve, writers, random=random, seed=seed,
-                                chunk_size=chunk, progress=bar)
+        solved = stack.enter_context(solved_chunks(job, where))
+        with progress(job.designs) as bar:
+            counts = design.write_chunks(solved, writers, progress=bar)
         if plot is not None:
             plot.finish(counts, f'{parameters.formulation.title}; other parameters as given '
                                 '(--params, --set)')
@@ -190,13 +203,46 @@ def sweep(parameters, arguments):
           file=sys.stderr)
 
 
-def _progress(total):
-    """Return a tqdm bar over ``total`` designs on stderr when it is a terminal, else nothing."""
+def _sweep_writer(stack, path, axes, modes):
+    """Return the writer of ``--out``: Parquet by its suffix, else CSV."""
+    from planet_gear_ros.core.design import sweep as design
+    if path.lower().endswith('.parquet'):
+        from planet_gear_ros.core.design.parquet import ParquetWriter
+        return stack.enter_context(ParquetWriter(path, axes, modes))
+    return design.CsvWriter(stack.enter_context(_output(path, '--out')), axes, modes)
+
+
+def cluster(arguments):
+    """Return ``(workers, scheduler)`` of ``--workers`` (checked) and ``--scheduler``."""
+    workers = None if arguments.workers is None else integer('--workers', arguments.workers, 1)
+    return workers, arguments.scheduler
+
+
+@contextlib.contextmanager
+def solved_chunks(job, where):
+    """
+    Yield the iterator of ``job``'s solved chunks, in order: here or on Dask.
+
+    ``where`` is :func:`cluster`'s: N workers start a local cluster, an
+    address joins one; neither: this process, without importing dask.
+    """
+    workers, scheduler = where
+    if workers is None and scheduler is None:
+        yield (job.solve(number) for number in range(job.chunks))
+        return
+    from planet_gear_ros.core.design import distributed
+    with distributed.client(workers, scheduler) as connection:
+        yield distributed.solved_in_order(connection, job)
+
+
+def progress(total, unit=' designs'):
+    """Return a tqdm bar over ``total`` ``unit`` on stderr when it is a terminal, else nothing."""
     if not sys.stderr.isatty():
         return contextlib.nullcontext()
     import tqdm
-    return tqdm.tqdm(total=total, unit=' designs', unit_scale=True, file=sys.stderr,
+    return tqdm.tqdm(total=total, unit=unit, unit_scale=True, file=sys.stderr,
                      dynamic_ncols=True)
 
 
-COMMANDS = {'sensitivity': sensitivity, 'fit': fit, 'sweep': sweep}
+COMMANDS = {'sensitivity': sensitivity, 'fit': fit, 'sweep': sweep,
+            'tolerance': cli_tolerance.tolerance}

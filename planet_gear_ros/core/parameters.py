@@ -19,6 +19,7 @@ import math
 
 from planet_gear_ros.core.design import settings
 from planet_gear_ros.core.formulations import DEFAULT_MODEL, formulation, FORMULATIONS
+from planet_gear_ros.core.forced import excitation
 from planet_gear_ros.core.formulations.planets import MAX_PLANETS
 from planet_gear_ros.core.operation import gearing
 from planet_gear_ros.core.schema import coerce, ParameterError, ParameterSpec
@@ -41,7 +42,7 @@ COMMON_SCHEMA = (
                   'mode displaced), mode K (only mode K, numbered as in the spectrum table, '
                   'to watch one mode) or impulse DOF (unit velocity of one DOF, e.g. '
                   'impulse y2_1)'),
-) + gearing.OPERATION_SCHEMA + settings.DESIGN_SCHEMA + (
+) + gearing.OPERATION_SCHEMA + excitation.FORCED_SCHEMA + settings.DESIGN_SCHEMA + (
     ParameterSpec('rerun_recording_path', 'str', '', '', '', None, None, 'rerun',
                   'write a Rerun recording to this .rrd file, a name inside '
                   'rerun_recording_dir; empty = none'),
@@ -58,6 +59,14 @@ COMMON_SCHEMA = (
     ParameterSpec('rerun_recording_overwrite', 'bool', False, '', '', None, None, 'startup',
                   'read-only: let rerun_recording_path name an existing Rerun recording '
                   '(overwritten); other existing files are never overwritten'),
+    ParameterSpec('rerun_recording_max_mb', 'float', 1024.0, 'MB', '', 0.01, 1.0e7, 'startup',
+                  'read-only: most bytes one recording file may hold (1 MB = 1e6 bytes); '
+                  'at it the file is finalised and recording stops until '
+                  'rerun_recording_path changes'),
+    ParameterSpec('rerun_recording_dir_max_mb', 'float', 10240.0, 'MB', '', 0.01, 1.0e8,
+                  'startup', 'read-only: most bytes the files directly in '
+                  'rerun_recording_dir may hold together; no recording starts or grows '
+                  'past it'),
     ParameterSpec('rerun_allow_remote_url', 'bool', False, '', '', None, None, 'startup',
                   'read-only: let rerun_url name a host that is not loopback (127.0.0.0/8, '
                   '::1, localhost)'),
@@ -157,6 +166,7 @@ class Parameters:
         self.__dict__['_formulation'] = form
         form.validate(self)
         gearing.validate(self)
+        excitation.validate(self)
         settings.validate(self)
 
     def __setattr__(self, name, value):

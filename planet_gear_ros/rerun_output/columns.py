@@ -12,8 +12,11 @@ these same helpers.
 """
 
 import functools
+import time
 
 import numpy as np
+
+WALL_TIMELINE = 'wall_time'
 
 
 class _Flat:
@@ -51,13 +54,23 @@ def indexes(rr, times, revision):
 
 
 def one_row(rr, rec, entity, revision, archetype):
-    """Log ``archetype`` as one row at sim_time 0 of ``revision`` (via send_columns)."""
-    times = indexes(rr, np.zeros(1, dtype='timedelta64[ns]'), revision)
-    # One row holding every instance of each component (partition lengths
-    # that sum to less than the data would silently drop the rest).
-    batches = [batch.partition([len(batch.as_arrow_array())])
-               for batch in archetype.as_component_batches()]
-    rec.send_columns(entity, indexes=times, columns=batches)
+    """
+    Log ``archetype`` as one row at sim_time 0 of ``revision``, at this wall_time.
+
+    A revision's header is not a function of time: on each of the node's
+    timelines it shows from its revision on (``sim_time`` from 0,
+    ``wall_time`` from the moment it was logged), whichever the time panel
+    shows.
+    """
+    # Through the stream's batcher: one chunk per entity and flush instead
+    # of one per call (send_columns costs Rerun ~2 ms a call, whatever its size).
+    rec.set_time('sim_time', duration=0)
+    rec.set_time('revision', sequence=revision)
+    rec.set_time(WALL_TIMELINE, timestamp=time.time())
+    try:
+        rec.log(entity, archetype)
+    finally:
+        rec.reset_time()
 
 
 def scalars(rr, values):

@@ -9,10 +9,12 @@ Application id ``planet_gear_ros``. Every temporal row carries two
 timelines: ``sim_time`` (a duration, exact integer nanoseconds of simulated
 time, 0 at the start of each response) and ``revision`` (a sequence, the
 revision number passed to :meth:`RerunOutput.submit`; 0 for
-:func:`record_file`). Per-revision data is logged at ``sim_time`` 0 of its
-revision, so one recording keeps every parameter change apart: select a
-revision on the ``revision`` timeline. On ``sim_time`` the responses of all
-revisions in a recording overlap (each starts at 0).
+:func:`record_file`). Per-revision data (the header) is logged at
+``sim_time`` 0 of its revision and at the ``wall_time`` it was logged
+(:func:`.columns.one_row`), so it shows on every timeline of the recording,
+and one recording keeps every parameter change apart: select a revision on
+the ``revision`` timeline. On ``sim_time`` the responses of all revisions
+in a recording overlap (each starts at 0).
 
 ``spectrum``
     ``BarChart`` of the natural frequencies in Hz (the data, one row per
@@ -75,7 +77,6 @@ part by part (:class:`RevisionLog`).
 """
 
 import dataclasses
-import time
 
 import numpy as np
 
@@ -85,8 +86,6 @@ from planet_gear_ros.rerun_output.campbell import log_campbell
 from planet_gear_ros.rerun_output.chart import AXIS_COLOR, GRID_COLOR, spectrum_chart
 from planet_gear_ros.rerun_output.columns import one_row
 from planet_gear_ros.rerun_output.drawing import Drawing, NEGLIGIBLE
-from planet_gear_ros.rerun_output.operating_point import (log_operating_point_style,
-                                                          WALL_TIMELINE)
 from planet_gear_ros.rerun_output.palette import distinct_colors, shade
 from planet_gear_ros.rerun_output.sensitivity import log_sensitivities
 from planet_gear_ros.rerun_output.tables import (coordinates_markdown, mode_names,
@@ -296,12 +295,7 @@ class RevisionLog:
                         rr.Points2D([label[0]], labels=[label[1]], colors=[colors[0]],
                                     radii=[radius]))
         if self.operation is not None:
-            # The table shows beside the response (sim_time) and the live
-            # operating point (wall_time), from the moment it was logged.
-            log_campbell(rr, rec, revision, self.operation, table_times=(
-                rr.TimeColumn('sim_time', duration=np.zeros(1, dtype='timedelta64[ns]')),
-                rr.TimeColumn(WALL_TIMELINE, timestamp=[time.time()])))
-            log_operating_point_style(rr, rec)
+            log_campbell(rr, rec, revision, self.operation)
         if self.sensitivities is not None:
             log_sensitivities(rr, rec, revision, self.sensitivities)
         return max(planets, drawn_planets)

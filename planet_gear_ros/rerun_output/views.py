@@ -3,18 +3,21 @@
 """
 The default blueprint of the node's recordings and of ``record``: three tabs.
 
-* **Vibration** (timeline ``sim_time``): the spectrum chart with the tables
-  in tabs, the gearbox drawing (fixed scale) and the modal coordinates,
-  translations and rotations, each plot with its unit in its name;
-* **Operation**: the Campbell diagram (timeline ``input_speed_rpm``) and the
-  live input speed and separation margin (timeline ``wall_time``), with the
-  table of critical speeds;
-* **Sensitivities & fit**: the spectrum chart beside the heat map of
-  (p/f) df/dp (one row per mode) and its columns; then the node's last
-  fit to measured frequencies and its residuals.
+* **Vibration** (response over ``sim_time``): the spectrum chart with the
+  tables in tabs, the gearbox drawing (fixed scale, in the carrier's frame)
+  and the modal coordinates, translations and rotations, each plot with its
+  unit in its name;
+* **Operation**: the Campbell diagram (2-D geometry, axes in rpm and Hz)
+  and the live input speed and separation margin (over ``wall_time``), with
+  the table of critical speeds;
+* **Sensitivities & fit**: the spectrum chart beside the labelled heat map
+  of (p/f) df/dp (one row per mode, a colour key) and its columns; then
+  the node's last fit to measured frequencies and its residuals.
 
-Rerun 0.41 plots a time series over the time panel's timeline only, so
-each plot says which timeline it needs in its name. The time panel opens
+The header of a revision (chart, tables, drawing, diagram, heat map) shows
+on every timeline. Rerun 0.41 plots a time series over the time panel's
+timeline only, so the plots over ``wall_time`` say in their names that it
+must be selected. The time panel opens
 on ``sim_time``, collapsed and paused at the start of the response, where
 the motion is largest, and plays in a loop at PLAYBACK_SPEED (1 ms of
 simulated time per second: an 856 Hz mode swings about once a second).
@@ -22,7 +25,7 @@ simulated time per second: an 856 Hz mode swings about once a second).
 
 from planet_gear_ros.rerun_output import campbell, fit, sensitivity
 from planet_gear_ros.rerun_output.chart import BOUNDS
-from planet_gear_ros.rerun_output.operating_point import WALL_TIMELINE
+from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
 
 PLAYBACK_SPEED = 1e-3
 VIBRATION = 'Vibration'
@@ -48,7 +51,7 @@ def _vibration(rrb, extent):
                                           name='Coordinates')),
             row_shares=[1, 1]),
         rrb.Vertical(
-            rrb.Spatial2DView(origin='gearbox', name='Gearbox (amplified)',
+            rrb.Spatial2DView(origin='gearbox', name='Gearbox (amplified; in the carrier frame)',
                               visual_bounds=rrb.VisualBounds2D(x_range=[-bound, bound],
                                                                y_range=[-bound, bound])),
             rrb.TimeSeriesView(origin='response/modal',
@@ -67,15 +70,9 @@ def _vibration(rrb, extent):
 
 
 def _operation(rrb):
-    over_time = f'(timeline {WALL_TIMELINE})'
+    over_time = f'(over timeline {WALL_TIMELINE}: select it below)'
     return rrb.Horizontal(
-        rrb.TimeSeriesView(origin='campbell', contents=['$origin/**', '- /campbell/table'],
-                           name=f'{campbell.VIEW_NAME} (timeline {campbell.SPEED_TIMELINE})',
-                           plot_legend=rrb.PlotLegend(visible=False),
-                           # The whole speed range, not a window around the cursor.
-                           axis_x=rrb.TimeAxis(view_range=rrb.TimeRange(
-                               start=rrb.TimeRangeBoundary.infinite(),
-                               end=rrb.TimeRangeBoundary.infinite()))),
+        campbell.view(rrb),
         rrb.Vertical(
             rrb.TimeSeriesView(origin='operation/input_speed_rpm',
                                name=f'Input speed / rpm {over_time}',

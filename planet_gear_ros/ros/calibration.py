@@ -24,13 +24,13 @@ finished is done again from the current one, so that a result (and what
 import json
 import threading
 
-from planet_gear_ros.core.design.fit import checked_measured, fit
 from planet_gear_ros.core.revision import changed_groups, SOLVING_GROUPS
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.ros.messages import create_output_publisher
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64MultiArray, String
 
 MEASURED_TOPIC = 'measured_frequencies'
@@ -40,6 +40,37 @@ MEASURED_QOS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE)
 #: Longest wait for a running fit when the node is destroyed (s).
 CLOSE_TIMEOUT_S = 5.0
+#: Most frequencies one measurement may hold (a spectrum has at most ~200 modes).
+MAX_MEASURED = 1024
+#: Range of a measured frequency (Hz): wider than any gearbox's, narrow
+#: enough that the fit's squares and ratios stay finite.
+MEASURED_RANGE_HZ = (1.0e-6, 1.0e9)
+# Serialized size of MAX_MEASURED doubles with room for a layout (bytes).
+MAX_MESSAGE_BYTES = 8 * MAX_MEASURED + 4096
+
+
+def measured_from_message(data):
+    """
+    Return the measured frequencies (Hz) of a ``measured_frequencies`` message, checked.
+
+    Raises
+    ------
+    ParameterError
+        Naming the topic: too many values (counted before reading any), or
+        one that is not a finite frequency in :data:`MEASURED_RANGE_HZ`.
+
+    """
+    # scipy.optimize (~0.3 s to import): on the first measurement, not at startup.
+    from planet_gear_ros.core.design.fit import checked_measured
+    if len(data) > MAX_MEASURED:
+        raise ParameterError(MEASURED_TOPIC, f'holds {len(data)} values, more than the '
+                             f'{MAX_MEASURED} accepted')
+    measured = checked_measured(data, MEASURED_TOPIC)
+    low, high = MEASURED_RANGE_HZ
+    if measured.min() < low or measured.max() > high:
+        raise ParameterError(MEASURED_TOPIC, f'frequencies must lie in [{low:g}, {high:g}] Hz',
+                             measured.tolist())
+    return measured.tolist()
 
 
 def result_json(result, revision, applied):
@@ -86,8 +117,10 @@ class Calibration:
         self._node = node
         self._submit_log = submit_log
         self._publisher = create_output_publisher(node, String, RESULT_TOPIC)
+        # Raw: an oversized message is refused by its size, before rclpy
+        # converts it (8 MB of doubles cost the executor ~0.15 s).
         node.create_subscription(Float64MultiArray, MEASURED_TOPIC, self._on_measured,
-                                 MEASURED_QOS)
+                                 MEASURED_QOS, raw=True)
         self._done = node.create_guard_condition(self._finish)
         self._lock = threading.Lock()
         self._waiting = None
@@ -95,10 +128,14 @@ class Calibration:
         self._outcome = None
         self.fits = 0
 
-    def _on_measured(self, message):
+    def _on_measured(self, serialized):
         logger = self._node.get_logger()
         try:
-            measured = checked_measured(message.data, MEASURED_TOPIC).tolist()
+            if len(serialized) > MAX_MESSAGE_BYTES:
+                raise ParameterError(MEASURED_TOPIC, f'a message of {len(serialized)} bytes '
+                                     f'holds more than the {MAX_MEASURED} values accepted')
+            message = deserialize_message(serialized, Float64MultiArray)
+            measured = measured_from_message(message.data)
         except ParameterError as error:
             logger.warning(f'{error}; ignored, nothing fitted')
             return
@@ -119,6 +156,7 @@ class Calibration:
         self._thread.start()
 
     def _run(self, revision, measured, names):
+        from planet_gear_ros.core.design.fit import fit
         try:
             outcome = fit(revision.parameters, measured, names)
         except (ParameterError, UnstableError) as error:

@@ -14,11 +14,22 @@ current revision (:mod:`planet_gear_ros.core.operation`):
   (:data:`SPEED_QOS`, which also matches reliable publishers);
 * publishes ``diagnostic_msgs/DiagnosticArray`` on ``/diagnostics``
   (absolute, as diagnostic_updater does) with one status
-  '<node name>: resonance margin', about once a second and at once when its
+  '<namespace>/<node name>: resonance margin' (the fully qualified name
+  without its leading slash: 'modal_node: resonance margin' outside a
+  namespace) whose hardware_id is ``diagnostic_hardware_id``, by default
+  the node's fully qualified name, so that two rigs in two namespaces do
+  not collide in diagnostic_aggregator, about once a second and at once when its
   level changes (a raised level clears past ``margin_hysteresis_percent``,
   so a hovering speed does not make it chatter); STALE after
   ``speed_timeout`` without a speed message;
 * publishes the revision's critical speeds, latched, on ``critical_speeds``.
+
+Where ``max_input_speed`` reaches a speed at which the model is unstable
+(``Operation.stability_limit``), everything ends at the last stable speed:
+``critical_speeds`` has a last row with harmonic 0 at the first unstable
+speed, every status carries 'first unstable speed (rad/s)' and
+'instability' (divergence or flutter), and a speed sample beyond it is
+refused at level ERROR.
 
 A speed sample costs one :meth:`MarginTable.margin
 <planet_gear_ros.core.operation.resonance.MarginTable.margin>` (a
@@ -37,9 +48,11 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, PublishPolicy,
                                                         rejected_status, resonance_status,
-                                                        stale_status, STATUS_NAME)
+                                                        stability_values, stale_status,
+                                                        STATUS_NAME)
 from planet_gear_ros.core.operation.resonance import (OK, SpeedError, speed_from_joint_state,
                                                       STALE, WARN)
+from planet_gear_ros.core.quoting import reason_kind
 from planet_gear_ros.ros.messages import critical_speeds_message, create_output_publisher
 from rclpy.qos import (DurabilityPolicy, qos_profile_sensor_data, QoSProfile,
                        ReliabilityPolicy)
@@ -56,7 +69,7 @@ PUBLISH_PERIOD_S = 1.0
 #: How often the timer looks for staleness and the periodic status (s):
 #: STALE shows at most this long after speed_timeout.
 CHECK_PERIOD_S = 0.1
-#: A refusal of one kind (source and rule) is logged at most this often (s).
+#: A refusal of one kind (source, kind of rule) is logged at most this often (s).
 WARN_INTERVAL_S = 5.0
 #: The live operating point goes to Rerun at most this often (s): 20 Hz.
 POINT_INTERVAL_S = 0.05
@@ -93,7 +106,8 @@ class RefusalLog:
     """
     Warn about refused speed samples without flooding the log.
 
-    The first refusal of a kind (source and rule) is warned at once; later
+    The first refusal of a kind (source and :func:`~planet_gear_ros.core.quoting.reason_kind`
+    of the rule) is warned at once; later
     ones of that kind within ``interval_s`` are counted, and the next
     warning says how many there were.
     """
@@ -105,7 +119,8 @@ class RefusalLog:
 
     def __call__(self, error, now_s):
         """Warn about ``error`` (:class:`SpeedError`) refused at ``now_s`` (monotonic s)."""
-        key = (error.source, error.rule)
+        # By kind, not by text: the rule quotes what the peer sent.
+        key = (error.source, reason_kind(error.rule))
         last = self._kinds.get(key)
         if last is not None and now_s - last[0] < self._interval_s:
             last[1] += 1
@@ -147,7 +162,7 @@ class OperationMonitor:
         self._node = node
         self._submit_point = submit_point
         self._clock = clock
-        self._name = f'{node.get_name()}: {STATUS_NAME}'
+        self._name = f'{node.get_fully_qualified_name().lstrip("/")}: {STATUS_NAME}'
         self._revision = None
         self._joint = ''
         self._joint_subscription = None
@@ -166,16 +181,26 @@ class OperationMonitor:
         node.create_subscription(Float64, 'input_speed', self._on_input_speed, SPEED_QOS)
         node.create_timer(CHECK_PERIOD_S, self._check)
 
+    @property
+    def margin(self):
+        """Return the :class:`Margin` of the last good speed sample (current revision), or None."""
+        return self._margin
+
     # -- per revision -------------------------------------------------------
 
     def publish_revision(self, revision):
         """Publish the critical speeds of ``revision``, log them and use its margins from now."""
         p, records = revision.parameters, revision.operation.critical_speeds
-        self._critical.publish(critical_speeds_message(records))
-        self._node.get_logger().info(
+        limit = revision.operation.stability_limit
+        self._critical.publish(critical_speeds_message(records, limit))
+        # At DEBUG: the node's one INFO line per revision names the lowest.
+        self._node.get_logger().debug(
             f'revision {revision.number}: {len(records)} critical speeds of harmonics '
             f'1..{p.mesh_harmonics} in [0, {p.max_input_speed:g}] rad/s\n'
-            f'{critical_speed_table(records)}')
+            f'{critical_speed_table(records, limit)}')
+        if limit is not None:
+            self._node.get_logger().warning(f'revision {revision.number}: max_input_speed '
+                                            f'{p.max_input_speed:g} rad/s: {limit.summary}')
         self._revision = revision
         self._follow_joint(p.speed_joint_name)
         if self._margin is not None:
@@ -269,7 +294,8 @@ class OperationMonitor:
         return self._margin.level if self._current(now) else STALE
 
     def _status(self, now):
-        hardware_id = self._revision.parameters.diagnostic_hardware_id
+        hardware_id = (self._revision.parameters.diagnostic_hardware_id
+                       or self._node.get_fully_qualified_name())
         last = self._last_message_s()
         # Once every speed is too old, the status is the one of the last message, marked stale.
         at = now if now - last <= self._timeout else last
@@ -292,7 +318,8 @@ class OperationMonitor:
         status = self._status(now)
         status = dataclasses.replace(status, values=status.values + (
             ('speed samples accepted', str(self.accepted)),
-            ('speed samples refused', str(self.refused))))
+            ('speed samples refused', str(self.refused)))
+            + stability_values(self._revision.operation.stability_limit))
         self._diagnostics.publish(diagnostic_array(status,
                                                    self._node.get_clock().now().to_msg()))
         self.published += 1
