@@ -4,7 +4,7 @@
 Launch modal_node with the packaged gearbox parameters.
 
 ``ros2 launch planet_gear_ros modal_node.launch.py --show-args`` lists the
-arguments (README, Quick start). An argument left empty sets nothing, so
+arguments (doc/how-to/run_the_node.md). An argument left empty sets nothing, so
 the params file's value holds; one given overrides the file.
 """
 

@@ -14,7 +14,7 @@ spectrum
     (each a real, divergent pair λ = ±a at 0 Hz).
 config
     Print the parameters as a ROS params file (config/gearbox.yaml), or with
-    ``--markdown`` the schema as the README's table.
+    ``--markdown`` the schema as the table of doc/reference/parameters.md.
 record
     Write the Rerun recording the node would stream, without ROS; warnings
     about the response (aliasing) go to stderr.

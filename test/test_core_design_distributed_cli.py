@@ -1,6 +1,6 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
-"""``sweep --workers`` and ``--out *.parquet`` on the command line (the README's, small)."""
+"""``sweep --workers``, ``--out *.parquet`` on the command line (sweeps_at_scale.md, small)."""
 
 import subprocess
 import sys

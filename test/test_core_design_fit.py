@@ -19,13 +19,13 @@ MASSES = ('planet_mass', 'sun_mass', 'ring_inertia', 'planet_inertia', 'sun_iner
 def test_table_1_from_the_printed_masses_finds_the_corrected_defaults():
     free = ('planet_mass', 'ring_inertia')
     result = fit.fit(PRINTED, TABLE_1, free)
-    # Reported in the README: 40.017 ± 0.009 kg, 20.020 ± 0.025 kg·m².
+    # Reported in doc/tutorials/calibrate_to_table_1.md: 40.017 ± 0.009 kg, 20.020 ± 0.025 kg·m².
     assert result.values['planet_mass'] == pytest.approx(40.0, abs=0.1)
     assert result.values['ring_inertia'] == pytest.approx(20.0, abs=0.1)
     assert result.parameters == PRINTED.replace(**result.values)
     assert result.warnings == ()
     assert result.rank == 2 and result.condition_number < 10
-    # Table 1 is rounded to 1 Hz; the README puts the defaults within 1.7 Hz.
+    # Table 1 is rounded to 1 Hz; doc/explanation/models.md puts the defaults within 1.7 Hz.
     assert np.abs(result.residual_hz).max() < 1.0
     # One measured value per cluster: the four-fold 1779 Hz takes one mode.
     assert len(set(result.pairing.tolist())) == len(TABLE_1)

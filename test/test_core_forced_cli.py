@@ -4,7 +4,6 @@
 
 import csv
 import json
-import os
 from pathlib import Path
 import subprocess
 import sys
@@ -26,7 +25,7 @@ def _cli(*args):
 
 
 def test_response_at_3000_rpm_names_what_the_mesh_drives_and_the_forces():
-    # The README's worked example, exactly as written there.
+    # The worked example of doc/explanation/forced_response.md, as written there.
     run = _cli('response', '--speed', '3000')
     assert run.returncode == 0, run.stderr
     text = run.stdout
@@ -92,15 +91,3 @@ def test_bad_input_exits_2_naming_the_option_or_parameter(args, message):
     run = _cli(*args)
     assert run.returncode == 2
     assert message in run.stderr and 'Traceback' not in run.stderr
-
-
-@pytest.mark.parametrize('command', ['response --speed 3000', 'runup --out runup.csv'])
-def test_readme_shows_the_output_of_its_forced_response_commands(command, tmp_path):
-    readme = (ROOT / 'README.md').read_text(encoding='utf-8')
-    prompt = f'$ python -m planet_gear_ros {command}\n'
-    shown = readme.split(prompt, 1)[1].split('```', 1)[0]
-    run = subprocess.run([sys.executable, '-m', 'planet_gear_ros', *command.split()],
-                         capture_output=True, text=True, cwd=tmp_path, timeout=120,
-                         env=dict(os.environ, PYTHONPATH=str(ROOT)))
-    assert run.returncode == 0, run.stderr
-    assert run.stdout == shown

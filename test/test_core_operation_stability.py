@@ -28,7 +28,7 @@ from planet_gear_ros.core.revision import compute_revision
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-#: Past the flutter of either set (README: 50000 rad/s for the 1999 example).
+#: Past the flutter of either set (doc/explanation/operation.md: 50000 rad/s for the 1999 example).
 FAST = 50000.0
 
 

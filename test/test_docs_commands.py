@@ -5,7 +5,8 @@ Run the commands the documentation shows, exactly as written.
 
 A shell block whose fence carries ``{test}`` (```` ```sh {test} ```` or
 ```` ```console {test} ````; MyST and GitHub read only the language) is
-run: an ``sh`` block command by command, each to exit status 0; a
+run: an ``sh`` block command by command, each to exit status 0 (N with
+``{exit=N}`` beside ``{test}``: a refusal the page documents); a
 ``console`` block's ``$ `` commands likewise, and the lines below each must
 be what it prints (stdout and stderr; a line ``...`` stands for any number
 of lines). The commands of one page run in order in one scratch directory
@@ -24,6 +25,7 @@ in the text is not run.
 import os
 from pathlib import Path
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -51,6 +53,11 @@ NOT_RUN = {
     r'\.venv/lib/planet_gear_ros/modal_node':
         'starts the node until Ctrl-C; test/ros_harness.py (NodeProcess) starts it the same way',
     r'\.venv/bin/python bench/': 'a benchmark, minutes long (make bench)',
+    r'dask (scheduler|worker) ': 'a Dask scheduler or worker runs until stopped',
+    r'python -m planet_gear_ros .*--scheduler tcp://':
+        'needs the scheduler and workers of the lines before it; the same sweep runs with '
+        '--workers (a local cluster) on the same page, and test_core_design_distributed.py '
+        'runs the chunks on an in-process cluster',
 }
 
 
@@ -184,10 +191,12 @@ def test_marked_commands_run_as_documented(page, tmp_path):
         if '{test}' not in words:
             continue
         where = f'{name}:{line}'
+        # {exit=N}: a command that refuses, as documented, with status N.
+        [status] = [int(w[6:-1]) for w in words if w.startswith('{exit=')] or [0]
         if language == 'console':
             for command, expected in console_steps(body):
                 run = _run(command, tmp_path, env)
-                assert run.returncode == 0, f'{where}: {command}\n{run.stdout}'
+                assert run.returncode == status, f'{where}: {command}\n{run.stdout}'
                 assert output_matches(expected, run.stdout), \
                     f'{where}: {command} printed\n{run.stdout}\nnot what the page shows:\n' + \
                     '\n'.join(expected)
@@ -196,7 +205,7 @@ def test_marked_commands_run_as_documented(page, tmp_path):
                 assert reason_not_run(command) is None, \
                     f'{where}: {command!r} cannot run here: drop {{test}} from its block'
                 run = _run(command, tmp_path, env)
-                assert run.returncode == 0, f'{where}: {command}\n{run.stdout}'
+                assert run.returncode == status, f'{where}: {command}\n{run.stdout}'
 
 
 def test_unmarked_blocks_hold_only_commands_that_cannot_run_here():
@@ -225,3 +234,35 @@ def test_the_block_parser_reads_what_the_pages_write():
     assert not output_matches(['a', 'z'], 'a\nb\nz\n')
     assert reason_not_run('ros2 param set /modal_node pin_stiffness 6e9') is not None
     assert reason_not_run('python -m planet_gear_ros spectrum') is None
+
+
+def _normalised(text):
+    return ' '.join(text.replace('`', '').split())
+
+
+def test_the_unstable_range_is_quoted_as_the_cli_prints_it():
+    # The command exits with status 2, so its page quotes the output in the text.
+    command = ('python -m planet_gear_ros campbell --params config/lin_parker_1999.yaml '
+               '--set max_input_speed=50000')
+    page = (ROOT / 'doc' / 'explanation' / 'operation.md').read_text(encoding='utf-8')
+    assert command in page
+    result = subprocess.run([sys.executable, *shlex.split(command)[1:]], capture_output=True,
+                            text=True, cwd=ROOT, timeout=300)
+    assert result.returncode == 2
+    text = _normalised(page)
+    assert _normalised(result.stdout.splitlines()[-1]) in text
+    error = [line for line in result.stderr.splitlines() if line.startswith('error:')][0]
+    # Quoted up to the count of growing eigenvalues, then '(...)'.
+    assert _normalised(error[:error.index(' (2 growing')]) in text
+    critical = len(result.stdout.splitlines()) - 3   # header, table head, the UNSTABLE line
+    assert f'prints the {critical} critical speeds below it' in text
+
+
+def test_echo_of_latched_topics_gets_them_on_jazzy():
+    """Any QoS flag starts from the best-effort sensor profile, which gets no latched message."""
+    echoes = [command for page in _pages() for _, language, _, body in _shell_blocks(page)
+              for command in commands_of(language, body) if command.startswith('ros2 topic echo')]
+    latched = [command for command in echoes if '--qos-durability transient_local' in command]
+    assert len(latched) >= 4
+    for command in latched:
+        assert '--qos-reliability reliable' in command, command

@@ -7,8 +7,8 @@ The CLI's ``record`` writes what the node logs per revision; it is run for
 both formulations and its entity paths compared with the first column of
 the page's entity table (``.../...`` ends in any path below, ``1..N`` is a
 planet number). Entities the node alone logs are listed in
-:data:`NODE_ONLY`; test_node_design.py and test_node_operation.py read them
-from the node's recordings.
+:data:`NODE_ONLY`; test_node_design.py, test_node_operation.py and
+test_rerun_views.py read them from the node's recordings and blueprint.
 """
 
 from pathlib import Path
@@ -23,7 +23,7 @@ from rrd_reader import entity_paths
 PAGE = Path(__file__).resolve().parents[1] / 'doc' / 'reference' / 'rerun_entities.md'
 # Logged by the node only: a fit of measured_frequencies, the live speed and margin.
 NODE_ONLY = {'fit/result', 'fit/residual_hz', 'operation/input_speed_rpm',
-             'operation/margin_percent'}
+             'operation/margin_percent', 'campbell/chart/operating_point'}
 # Rerun's own entity of recording properties.
 RERUN_OWN = {'__properties'}
 

@@ -3,9 +3,9 @@
 """
 The launch file, read statically (``launch``/``launch_ros`` are not installed here).
 
-Its ``DeclareLaunchArgument`` calls are read with :mod:`ast`: the README's
-``--show-args`` list is rendered from them, the arguments that set node
-parameters name parameters of every formulation's schema. A node renamed as
+Its ``DeclareLaunchArgument`` calls are read with :mod:`ast`: the
+``--show-args`` list of doc/how-to/run_the_node.md is rendered from them, the
+arguments that set node parameters name parameters of every formulation's schema. A node renamed as
 ``node_name`` renames it (``-r __node:=``) is tested in test_node_requests.py.
 """
 
@@ -63,9 +63,9 @@ def test_the_launch_file_declares_what_ros2_launch_users_expect():
     assert set(names) == WANTED and len(names) == len(WANTED)
 
 
-def test_the_readme_lists_the_arguments_as_show_args_prints_them():
-    readme = (ROOT / 'README.md').read_text(encoding='utf-8')
-    block = readme.split('<!-- launch-arguments -->\n```text\n')[1].split('\n```')[0]
+def test_the_docs_list_the_arguments_as_show_args_prints_them():
+    page = (ROOT / 'doc' / 'how-to' / 'run_the_node.md').read_text(encoding='utf-8')
+    block = page.split('<!-- launch-arguments -->\n```text\n')[1].split('\n```')[0]
     assert block == show_args()
 
 

@@ -183,7 +183,7 @@ def test_an_explicit_long_response_is_refused_only_where_a_sink_uses_it(node, pr
     probe.next_frequencies(0)
     assert probe.set(response_duration_s=150.0)[0].successful   # 1.8e7 samples at 118 kHz
     assert probe.set(sun_inertia=0.03)[0].successful             # f_max up: 2.1e7, unused
-    # A name inside the recording directory (README, Security).
+    # A name inside the recording directory (doc/how-to/security.md).
     result = probe.set(rerun_recording_path='long.rrd')[0]
     assert not result.successful
     assert result.reason.startswith('rerun_recording_path: response_duration_s: gives')

@@ -95,12 +95,12 @@ def test_a_burst_gives_one_line_per_revision_and_ends_on_the_last_analysis(tmp_p
         node.stop()
 
 
-def test_the_readme_example_line_is_the_node_line():
+def test_the_documented_example_line_is_the_node_line():
     from planet_gear_ros.core import Parameters
     from planet_gear_ros.core.revision import compute_revision
     from planet_gear_ros.ros.revision_log import revision_line
     from ros_harness import ROOT
     p = Parameters()
     line = revision_line(compute_revision(p.replace(pin_stiffness=6e9), 1), p, None)
-    readme = ' '.join((ROOT / 'README.md').read_text(encoding='utf-8').split())
-    assert f'pin_stiffness 6e9`: `{line}`' in readme
+    page = (ROOT / 'doc' / 'reference' / 'topics.md').read_text(encoding='utf-8')
+    assert f'pin_stiffness 6e9`: `{line}`' in ' '.join(page.split())

@@ -26,7 +26,8 @@ pytestmark = pytest.mark.usefixtures('ros')
 
 OK, WARN, ERROR, STALE = (bytes([level]) for level in range(4))
 RPM = 2.0 * math.pi / 60.0
-WORKED_EXAMPLE = 3000.0 * RPM          # README: ERROR, 1.8 %, harmonic 3 vs mode 13
+# doc/tutorials/resonance_at_3000_rpm.md: ERROR, 1.8 %, harmonic 3 vs mode 13
+WORKED_EXAMPLE = 3000.0 * RPM
 COLUMNS = 7
 Z_SUN = 20
 

@@ -9,7 +9,7 @@ parameter): its schema is the formulation's gearbox parameters followed by
 defaults that the formulation overrides (``Formulation.common_defaults``,
 e.g. which member is held). Every consumer
 derives from it: validation (:class:`Parameters`), the params file and the
-README table (:mod:`planet_gear_ros.core.params_file`), the command line
+parameter tables of the docs (:mod:`planet_gear_ros.core.params_file`), the command line
 (``--set``) and the ROS parameter declarations of the node.
 """
 

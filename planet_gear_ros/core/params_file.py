@@ -192,7 +192,7 @@ def to_ros_yaml(parameters=None, node_key='/**'):
 
 
 def to_markdown_table(model=DEFAULT_MODEL):
-    """Render the schema of ``model`` as the README's markdown parameter table."""
+    """Render the schema of ``model`` as the markdown parameter table of the docs."""
     rows = ['| name | symbol | unit | default | range | description |',
             '| --- | --- | --- | --- | --- | --- |']
     for spec in schema_of(model):

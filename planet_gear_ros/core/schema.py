@@ -6,7 +6,7 @@ The vocabulary of parameter definitions: :class:`ParameterSpec`, its checks.
 Each model formulation declares the specs of its gearbox parameters; the
 common ones (model choice, response, Rerun) live in
 :mod:`planet_gear_ros.core.parameters`. Validation (:func:`coerce`), the
-ROS declarations, the params file, the CLI and the README table all derive
+ROS declarations, the params file, the CLI and the docs' parameter tables all derive
 from these specs.
 """
 

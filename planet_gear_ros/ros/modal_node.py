@@ -46,7 +46,7 @@ responses and the Campbell diagram go to Rerun through
 thread so that a slow or absent viewer never delays ROS. Any peer on the
 domain can set parameters: the recording path and viewer url are checked
 by :class:`~planet_gear_ros.recording_policy.RecordingPolicy` first,
-against read-only startup parameters (README, Security).
+against read-only startup parameters (doc/how-to/security.md).
 """
 
 import dataclasses

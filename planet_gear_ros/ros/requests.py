@@ -39,7 +39,7 @@ def entry_count_refusal(count):
     if count <= MAX_REQUEST_ENTRIES:
         return ''
     return (f'parameter request: {count} entries; at most {MAX_REQUEST_ENTRIES} per request '
-            '(split it, README: Security)')
+            '(split it, see doc/how-to/security.md)')
 
 
 def unchanged_read_only(node, parameter, same_value):
