@@ -1,0 +1,129 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+Order tracking: amplitude and phase of each order over blocks of reference angle.
+
+A block spans B whole reference turns [s, s + B) (s a multiple of B/2:
+blocks overlap by half) and is Hann-windowed in angle, w = sin²(π (θ - s) / B).
+Its complex amplitude of order o is
+
+    X_o = 2 Σ_k x_k w(θ_k) e^(-2πi o θ_k) Δθ_k / Σ_k w(θ_k) Δθ_k,
+    Δθ_k = ρ Ω(t_k) / (2π f_s),
+
+the discrete Fourier transform of the signal resampled to constant angle,
+taken as the angle integral over the time samples themselves (trapezoidal
+weights): no interpolation of x, so no interpolation error, however close
+an order comes to f_s / 2. x = |X_o| cos(2π o θ + arg X_o). With B >= 2 the
+Hann window's transform vanishes at every integer order but the line's own,
+so lines one order apart do not leak into each other at any speed profile.
+The phases count from the angle integrated from the first speed sample (no
+once-per-turn pulse): comparable between lines and blocks of one stream.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from planet_gear_ros.core.operation.gearing import TWO_PI
+
+
+@dataclasses.dataclass(frozen=True)
+class OrderBlock:
+    """
+    The lines of one block.
+
+    Attributes
+    ----------
+    start_s, end_s : float
+        Times of its first and last sample, s.
+    time_s, speed : float
+        Window-weighted mean time (s) and input speed Ω (rad/s).
+    amplitude, phase : ndarray, shape (L, C)
+        |X_o| in the samples' unit and arg X_o in rad, per line and channel.
+
+    """
+
+    start_s: float
+    end_s: float
+    time_s: float
+    speed: float
+    amplitude: np.ndarray
+    phase: np.ndarray
+
+
+class OrderTracker:
+    """
+    Blocks of B reference turns accumulated over contiguous runs of samples.
+
+    At most two blocks are open at a time, whatever the stream's length.
+
+    Parameters
+    ----------
+    lines : OrderLines
+    turns_per_block : int
+        B >= 2.
+
+    """
+
+    def __init__(self, lines, turns_per_block):
+        self.lines = lines
+        self.turns = turns_per_block
+        self.hop = 0.5 * turns_per_block
+        self._open = {}
+        self._covered_from = None
+        self._last_angle = None
+
+    def restart(self):
+        """Drop the open blocks: the next samples do not continue the last ones (a gap)."""
+        self._open.clear()
+        self._covered_from = None
+
+    def add(self, times, angle, speed, samples, sample_rate):
+        """
+        Add contiguous samples; return the :class:`OrderBlock` s completed by them.
+
+        Parameters
+        ----------
+        times, angle, speed : ndarray, shape (n,)
+            Sample times (s), reference angle θ (turns), input speed Ω (rad/s).
+        samples : ndarray, shape (n, C)
+        sample_rate : float
+            f_s in Hz.
+
+        """
+        if self._covered_from is None:
+            self._covered_from = angle[0]
+        weight_step = self.lines.reference_per_input * speed / (TWO_PI * sample_rate)
+        first = int(np.ceil(self._covered_from / self.hop))
+        low = max(first, int(np.floor((angle.min() - self.turns) / self.hop)) + 1)
+        high = int(np.floor(angle.max() / self.hop))
+        orders = self.lines.orders
+        phasors = None
+        for j in range(low, high + 1):
+            start = j * self.hop
+            inside = (angle >= start) & (angle < start + self.turns)
+            if not inside.any():
+                continue
+            if phasors is None:
+                # e^(-2πi o θ), the fraction of o θ kept to hold the phase's precision.
+                phasors = np.exp(-2j * np.pi * (np.multiply.outer(angle, orders) % 1.0))
+            w = np.where(inside, np.sin(np.pi * (angle - start) / self.turns) ** 2, 0.0)
+            w *= weight_step
+            block = self._open.setdefault(j, [0.0, 0.0, 0.0, 0.0, None, times[inside][0]])
+            block[0] += w.sum()
+            block[1] += w @ speed
+            block[2] += w @ times
+            block[3] = times[inside][-1]
+            projection = phasors.T @ (w[:, None] * samples)
+            block[4] = projection if block[4] is None else block[4] + projection
+        done = []
+        top = angle.max()
+        for j in sorted(self._open):
+            if j * self.hop + self.turns <= top:
+                total, speed_sum, time_sum, end, projection, begin = self._open.pop(j)
+                if total <= 0.0:
+                    continue
+                value = 2.0 * projection / total
+                done.append(OrderBlock(begin, end, time_sum / total, speed_sum / total,
+                                       np.abs(value), np.angle(value)))
+        return done
