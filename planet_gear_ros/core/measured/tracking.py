@@ -97,24 +97,24 @@ class OrderTracker:
         first = int(np.ceil(self._covered_from / self.hop))
         low = max(first, int(np.floor((angle.min() - self.turns) / self.hop)) + 1)
         high = int(np.floor(angle.max() / self.hop))
-        orders = self.lines.orders
         phasors = None
         for j in range(low, high + 1):
             start = j * self.hop
-            inside = (angle >= start) & (angle < start + self.turns)
-            if not inside.any():
+            # θ does not decrease (Ω >= 0): a block's samples are one slice.
+            first, stop = np.searchsorted(angle, (start, start + self.turns))
+            if first == stop:
                 continue
             if phasors is None:
-                # e^(-2πi o θ), the fraction of o θ kept to hold the phase's precision.
-                phasors = np.exp(-2j * np.pi * (np.multiply.outer(angle, orders) % 1.0))
-            w = np.where(inside, np.sin(np.pi * (angle - start) / self.turns) ** 2, 0.0)
-            w *= weight_step
-            block = self._open.setdefault(j, [0.0, 0.0, 0.0, 0.0, None, times[inside][0]])
+                phasors = self._phasors(angle)
+            part = slice(first, stop)
+            w = np.sin(np.pi / self.turns * (angle[part] - start)) ** 2 * weight_step[part]
+            block = self._open.setdefault(j, [0.0, 0.0, 0.0, 0.0, None, times[first]])
             block[0] += w.sum()
-            block[1] += w @ speed
-            block[2] += w @ times
-            block[3] = times[inside][-1]
-            projection = phasors.T @ (w[:, None] * samples)
+            block[1] += w @ speed[part]
+            block[2] += w @ times[part]
+            block[3] = times[stop - 1]
+            # Σ x w e^(-2πi o θ), real: a complex product of slices misses BLAS.
+            projection = phasors[:, part] @ (w[:, None] * samples[part])
             block[4] = projection if block[4] is None else block[4] + projection
         done = []
         top = angle.max()
@@ -123,7 +123,29 @@ class OrderTracker:
                 total, speed_sum, time_sum, end, projection, begin = self._open.pop(j)
                 if total <= 0.0:
                     continue
-                value = 2.0 * projection / total
+                count = len(projection) // 2
+                value = 2.0 * (projection[:count] + 1j * projection[count:]) / total
                 done.append(OrderBlock(begin, end, time_sum / total, speed_sum / total,
                                        np.abs(value), np.angle(value)))
         return done
+
+    def _phasors(self, angle):
+        """Return Re and Im of e^(-2πi o θ) for every line, stacked, shape (2L, n)."""
+        lines = self.lines
+        harmonics = np.unique(lines.harmonics)
+        sidebands = int(lines.sidebands.max())
+        # The fraction of l q θ keeps the phase's precision over many turns.
+        phase = TWO_PI * (np.multiply.outer(harmonics * lines.mesh_order, angle) % 1.0)
+        harmonic = np.empty(phase.shape, dtype=complex)
+        harmonic.real, harmonic.imag = np.cos(phase), -np.sin(phase)
+        one = TWO_PI * (angle % 1.0)
+        powers = np.empty((sidebands + 1, len(angle)), dtype=complex)
+        powers[0] = 1.0
+        if sidebands:
+            powers[1].real, powers[1].imag = np.cos(one), -np.sin(one)
+        for m in range(2, sidebands + 1):
+            np.multiply(powers[m - 1], powers[1], out=powers[m])
+        sideband = np.concatenate([powers[:0:-1].conj(), powers])
+        # Lines are l-major (order_lines): rows Re, then Im, of e^(-2πi (l q + m) θ).
+        lines = (harmonic[:, None, :] * sideband[None, :, :]).reshape(-1, len(angle))
+        return np.concatenate([lines.real, lines.imag])

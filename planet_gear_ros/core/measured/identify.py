@@ -1,0 +1,256 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+Run-up identification: resonances from each order's amplitude over speed.
+
+:class:`RunUpBins` averages the order blocks of a stream in bins of input
+speed (bounded memory: bins x lines x channels). A line of order o at input
+speed Ω excites f = o |ρ| Ω / 2π (= l f_m(Ω) + m f_ref), so a peak of its
+amplitude over speed is a resonance crossing. :func:`identify_resonances`
+finds the peaks, reads their half-power frequencies f_1 < f_2 (amplitude
+1/√2 of the peak) and fits the single-degree-of-freedom curve of the
+measured quantity under a force of constant amplitude (the transmission
+error's force does not depend on speed),
+
+    A(f) = a r^p / √((1 - r²)² + (2 ζ r)²),   r = f / f_n,
+
+p = 0, 1, 2 for displacement, velocity, acceleration, to the bins around
+the peak (weighted by their standard errors): f_n and ζ with their standard
+uncertainty from the fit's covariance. The half-power values invert that
+curve exactly (:func:`half_power_inversion`): for velocity f_n = √(f_1 f_2),
+ζ = (f_2 - f_1) / 2 f_n; an accelerance peaks at f_n / √(1 - 2ζ²), not at
+f_n, which is why the natural frequency is not just the peak's.
+
+Limits: a bin averages the blocks whose mean speed falls in it, and a block
+the amplitudes over its B reference turns; both smooth the curve by about
+their width in speed, which bounds the accuracy of f_n and ζ (the bin mean
+speed, not its centre, is the abscissa: the first-order part of the bias
+cancels).
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+from scipy.optimize import curve_fit
+from scipy.signal import find_peaks
+
+from planet_gear_ros.core.operation.gearing import TWO_PI
+from planet_gear_ros.core.schema import ParameterError
+
+QUANTITIES = {'displacement': 0, 'velocity': 1, 'acceleration': 2}
+HALF_POWER = 1.0 / math.sqrt(2.0)
+#: A peak smaller than this share of its curve's largest is not sought.
+PROMINENCE = 0.05
+#: Points a fit needs (3 parameters).
+FIT_POINTS = 5
+
+
+def sdof_amplitude(frequency_hz, natural_hz, zeta, quantity='acceleration', scale=1.0):
+    """Return a r^p / √((1 - r²)² + (2ζr)²) at ``frequency_hz`` (the fitted curve)."""
+    r = np.asarray(frequency_hz, dtype=float) / natural_hz
+    return scale * r ** QUANTITIES[quantity] / np.sqrt((1 - r * r) ** 2 + (2 * zeta * r) ** 2)
+
+
+def half_power_inversion(f1, f2, quantity='acceleration'):
+    """
+    Return (f_n, ζ) of the single-DOF curve whose half-power points are f1 < f2 (Hz).
+
+    Displacement: r_1,2² = 1 - 2ζ² ∓ 2ζ√(1 - ζ²), so with
+    g = (f_2² - f_1²) / (f_2² + f_1²): ζ² = (1 - 1/√(1 + g²)) / 2 and
+    f_n² = (f_1² + f_2²) / 2(1 - 2ζ²). Acceleration is displacement in 1/f;
+    velocity: r_2 - r_1 = 2ζ, r_1 r_2 = 1.
+    """
+    if quantity == 'velocity':
+        fn = math.sqrt(f1 * f2)
+        return fn, (f2 - f1) / (2.0 * fn)
+    if quantity == 'acceleration':
+        fn, zeta = half_power_inversion(1.0 / f2, 1.0 / f1, 'displacement')
+        return 1.0 / fn, zeta
+    g = (f2 * f2 - f1 * f1) / (f2 * f2 + f1 * f1)
+    z2 = 0.5 * (1.0 - 1.0 / math.sqrt(1.0 + g * g))
+    return math.sqrt((f1 * f1 + f2 * f2) / (2.0 * (1.0 - 2.0 * z2))), math.sqrt(z2)
+
+
+@dataclasses.dataclass(frozen=True)
+class Resonance:
+    """
+    One identified resonance: a peak of one line's amplitude over speed.
+
+    Frequencies in Hz, speeds of the driven member in rad/s; ``*_std`` are
+    standard (1σ) uncertainties, NaN where the fit had no spare points.
+    """
+
+    label: str
+    harmonic: int
+    sideband: int
+    order: int
+    channel: int
+    peak_speed: float
+    peak_frequency_hz: float
+    peak_amplitude: float
+    half_power_hz: tuple
+    half_power_natural_hz: float
+    half_power_zeta: float
+    natural_hz: float
+    natural_hz_std: float
+    zeta: float
+    zeta_std: float
+    fit_points: int
+
+    def to_dict(self):
+        """Return a JSON-ready dict (NaN as None)."""
+        def clean(value):
+            if isinstance(value, tuple):
+                return [clean(v) for v in value]
+            if isinstance(value, float) and not math.isfinite(value):
+                return None
+            return value
+        return {k: clean(v) for k, v in dataclasses.asdict(self).items()}
+
+
+class RunUpBins:
+    """
+    Order amplitudes averaged in bins of input speed on [0, max_speed].
+
+    Parameters
+    ----------
+    lines : OrderLines
+    max_speed : float
+        rad/s.
+    bin_count : int
+        Bins of equal width.
+
+    """
+
+    def __init__(self, lines, max_speed, bin_count=600):
+        if isinstance(bin_count, bool) or not isinstance(bin_count, (int, np.integer)) \
+                or not 2 <= bin_count <= 10 ** 6:
+            raise ParameterError('speed_bins', 'must be an integer in [2, 1000000]',
+                                 bin_count)
+        self.lines = lines
+        self.edges = np.linspace(0.0, max_speed, bin_count + 1)
+        self.count = np.zeros(bin_count)
+        self.speed_sum = np.zeros(bin_count)
+        self._sum = None
+        self._square = None
+
+    def add(self, block):
+        """Add one :class:`~.tracking.OrderBlock` to the bin of its mean speed."""
+        i = int(np.searchsorted(self.edges, block.speed, side='right')) - 1
+        if not 0 <= i < len(self.count):
+            return
+        if self._sum is None:
+            shape = (len(self.count),) + block.amplitude.shape
+            self._sum, self._square = np.zeros(shape), np.zeros(shape)
+        self.count[i] += 1
+        self.speed_sum[i] += block.speed
+        self._sum[i] += block.amplitude
+        self._square[i] += block.amplitude ** 2
+
+    def curves(self):
+        """
+        Return (speeds (S,), mean amplitude (S, L, C), standard error (S, L, C)) of filled bins.
+
+        The speed of a bin is the mean speed of its blocks; the standard
+        error is NaN in a bin with one block.
+        """
+        filled = self.count > 0
+        if self._sum is None:
+            return np.empty(0), np.empty((0, len(self.lines.orders), 1)), \
+                np.empty((0, len(self.lines.orders), 1))
+        n = self.count[filled][:, None, None]
+        mean = self._sum[filled] / n
+        with np.errstate(invalid='ignore', divide='ignore'):
+            variance = np.maximum(self._square[filled] / n - mean ** 2, 0.0) * n / (n - 1)
+            error = np.where(n > 1, np.sqrt(variance / n), np.nan)
+        return self.speed_sum[filled] / n[:, 0, 0], mean, error
+
+
+def _crossing(f, a, level, peak, step):
+    """Return the frequency where ``a`` falls through ``level`` walking from ``peak``."""
+    i = peak
+    while 0 <= i + step < len(a):
+        j = i + step
+        if a[j] > a[i] and a[i] < level * 1.2:
+            return math.nan, i     # rising again before the crossing: another peak
+        if a[j] < level:
+            return f[i] + (level - a[i]) * (f[j] - f[i]) / (a[j] - a[i]), j
+        i = j
+    return math.nan, i
+
+
+def identify_resonances(speeds, amplitude, error, lines, quantity='acceleration',
+                        prominence=PROMINENCE):
+    """
+    Return the :class:`Resonance` s of every line and channel, by line then frequency.
+
+    Parameters
+    ----------
+    speeds : ndarray, shape (S,)
+        Input speeds in rad/s, ascending (:meth:`RunUpBins.curves`).
+    amplitude, error : ndarray, shape (S, L, C)
+        Mean order amplitudes and their standard errors (NaN: unknown).
+    lines : OrderLines
+    quantity : str
+        What the samples measure: displacement, velocity or acceleration.
+    prominence : float
+        Least prominence of a peak, as a share of its curve's largest value.
+
+    """
+    if quantity not in QUANTITIES:
+        raise ParameterError('quantity', f'must be one of {", ".join(QUANTITIES)}', quantity)
+    found = []
+    if len(speeds) < 3:
+        return found
+    for line in range(amplitude.shape[1]):
+        order = int(lines.orders[line])
+        f = order * lines.reference_per_input * speeds / TWO_PI
+        for channel in range(amplitude.shape[2]):
+            a = amplitude[:, line, channel]
+            if not np.any(a > 0):
+                continue
+            peaks, _ = find_peaks(a, prominence=prominence * a.max())
+            for peak in peaks:
+                found.append(_resonance(f, a, error[:, line, channel], peak, lines, line,
+                                        channel, quantity))
+    return [r for r in found if r is not None]
+
+
+def _resonance(f, a, error, peak, lines, line, channel, quantity):
+    level = HALF_POWER * a[peak]
+    f1, low = _crossing(f, a, level, peak, -1)
+    f2, high = _crossing(f, a, level, peak, +1)
+    if math.isnan(f1) or math.isnan(f2):
+        hp_fn = hp_zeta = math.nan
+        guess_fn, guess_zeta = f[peak], 0.02
+    else:
+        hp_fn, hp_zeta = half_power_inversion(f1, f2, quantity)
+        guess_fn, guess_zeta = hp_fn, hp_zeta
+        width = f2 - f1
+        low = max(low, int(np.searchsorted(f, f1 - width)))
+        high = min(high, int(np.searchsorted(f, f2 + width)))
+    window = slice(low, high + 1)
+    fn = zeta = fn_std = zeta_std = math.nan
+    points = high - low + 1
+    if points >= FIT_POINTS:
+        sigma = error[window]
+        sigma = sigma if np.all(np.isfinite(sigma) & (sigma > 0)) else None
+        scale = a[peak] / sdof_amplitude(f[peak], guess_fn, guess_zeta, quantity)
+        try:
+            values, covariance = curve_fit(
+                lambda x, fn, z, s: sdof_amplitude(x, fn, z, quantity, s), f[window],
+                a[window], p0=(guess_fn, guess_zeta, scale), sigma=sigma,
+                bounds=((0.5 * guess_fn, 1e-6, 0.0), (2.0 * guess_fn, 0.7, np.inf)),
+                xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000)
+            fn, zeta = float(values[0]), float(values[1])
+            if points > 3:
+                fn_std, zeta_std = (float(np.sqrt(max(covariance[i, i], 0.0)))
+                                    for i in (0, 1))
+        except (RuntimeError, ValueError):
+            pass
+    return Resonance(lines.labels[line], int(lines.harmonics[line]), int(lines.sidebands[line]),
+                     int(lines.orders[line]), channel,
+                     float(f[peak] * TWO_PI / (lines.orders[line] * lines.reference_per_input)),
+                     float(f[peak]), float(a[peak]), (f1, f2), hp_fn, hp_zeta, fn, fn_std,
+                     zeta, zeta_std, points)
