@@ -40,16 +40,73 @@ from planet_gear_ros.core.schema import ParameterError
 
 QUANTITIES = {'displacement': 0, 'velocity': 1, 'acceleration': 2}
 HALF_POWER = 1.0 / math.sqrt(2.0)
-#: A peak smaller than this share of its curve's largest is not sought.
+#: Least prominence of a peak, as a share of the largest line of its channel.
 PROMINENCE = 0.05
 #: Points a fit needs (3 parameters).
 FIT_POINTS = 5
 
 
-def sdof_amplitude(frequency_hz, natural_hz, zeta, quantity='acceleration', scale=1.0):
-    """Return a r^p / √((1 - r²)² + (2ζr)²) at ``frequency_hz`` (the fitted curve)."""
+def sdof_response(frequency_hz, natural_hz, zeta, quantity='acceleration'):
+    """Return the complex r^p / (1 - r² + 2iζr) at ``frequency_hz`` (phase up to a constant)."""
     r = np.asarray(frequency_hz, dtype=float) / natural_hz
-    return scale * r ** QUANTITIES[quantity] / np.sqrt((1 - r * r) ** 2 + (2 * zeta * r) ** 2)
+    return r ** QUANTITIES[quantity] / (1.0 - r * r + 2j * zeta * r)
+
+
+def sdof_amplitude(frequency_hz, natural_hz, zeta, quantity='acceleration', scale=1.0):
+    """Return a r^p / √((1 - r²)² + (2ζr)²) at ``frequency_hz``."""
+    return scale * np.abs(sdof_response(frequency_hz, natural_hz, zeta, quantity))
+
+
+def binned_amplitude(frequency_hz, within_hz, between_hz, natural_hz, zeta,
+                     quantity='acceleration', scale=1.0):
+    """
+    Return the single-DOF amplitude as the bins measure it, to second order in the spreads.
+
+    A block's amplitude is |mean of the complex response| over its speeds
+    (spread σ_w in frequency), a bin's the mean of its blocks' amplitudes
+    (spread σ_b): each mean is the two-point rule at ±σ, exact to O(σ⁴).
+    """
+    def block(f):
+        return np.abs(sdof_response(f - within_hz, natural_hz, zeta, quantity)
+                      + sdof_response(f + within_hz, natural_hz, zeta, quantity)) / 2.0
+    return scale * (block(frequency_hz - between_hz) + block(frequency_hz + between_hz)) / 2.0
+
+
+@dataclasses.dataclass(frozen=True)
+class RunUpCurves:
+    """
+    Each line's amplitude over input speed, as :meth:`RunUpBins.curves` returns it.
+
+    Attributes
+    ----------
+    speeds : ndarray, shape (S,)
+        Mean input speed of each filled bin, rad/s, ascending.
+    amplitude, error : ndarray, shape (S, L, C)
+        Mean order amplitude and its standard error (NaN with one block).
+    within, between : ndarray, shape (S,)
+        RMS speed spread inside the bin's blocks and standard deviation of
+        their mean speeds, rad/s (0 for curves sampled at exact speeds).
+    blocks : ndarray, shape (S,)
+        Blocks per bin.
+
+    """
+
+    speeds: np.ndarray
+    amplitude: np.ndarray
+    error: np.ndarray
+    within: np.ndarray
+    between: np.ndarray
+    blocks: np.ndarray
+
+    @classmethod
+    def exact(cls, speeds, amplitude):
+        """Return curves sampled at exact speeds (no spread, unknown errors)."""
+        speeds = np.asarray(speeds, dtype=float)
+        amplitude = np.asarray(amplitude, dtype=float).reshape(len(speeds), -1, 1) \
+            if np.ndim(amplitude) < 3 else np.asarray(amplitude, dtype=float)
+        zero = np.zeros(len(speeds))
+        return cls(speeds, amplitude, np.full(amplitude.shape, np.nan), zero, zero,
+                   np.ones(len(speeds)))
 
 
 def half_power_inversion(f1, f2, quantity='acceleration'):
@@ -132,6 +189,8 @@ class RunUpBins:
         self.edges = np.linspace(0.0, max_speed, bin_count + 1)
         self.count = np.zeros(bin_count)
         self.speed_sum = np.zeros(bin_count)
+        self.speed_square = np.zeros(bin_count)
+        self.spread_square = np.zeros(bin_count)
         self._sum = None
         self._square = None
 
@@ -145,26 +204,29 @@ class RunUpBins:
             self._sum, self._square = np.zeros(shape), np.zeros(shape)
         self.count[i] += 1
         self.speed_sum[i] += block.speed
+        self.speed_square[i] += block.speed ** 2
+        self.spread_square[i] += block.speed_spread ** 2
         self._sum[i] += block.amplitude
         self._square[i] += block.amplitude ** 2
 
     def curves(self):
-        """
-        Return (speeds (S,), mean amplitude (S, L, C), standard error (S, L, C)) of filled bins.
-
-        The speed of a bin is the mean speed of its blocks; the standard
-        error is NaN in a bin with one block.
-        """
+        """Return the :class:`RunUpCurves` of the filled bins."""
         filled = self.count > 0
+        lines = len(self.lines.orders)
         if self._sum is None:
-            return np.empty(0), np.empty((0, len(self.lines.orders), 1)), \
-                np.empty((0, len(self.lines.orders), 1))
-        n = self.count[filled][:, None, None]
+            empty = np.empty(0)
+            return RunUpCurves(empty, np.empty((0, lines, 1)), np.empty((0, lines, 1)),
+                               empty, empty, empty)
+        count = self.count[filled]
+        n = count[:, None, None]
         mean = self._sum[filled] / n
+        speed = self.speed_sum[filled] / count
         with np.errstate(invalid='ignore', divide='ignore'):
             variance = np.maximum(self._square[filled] / n - mean ** 2, 0.0) * n / (n - 1)
             error = np.where(n > 1, np.sqrt(variance / n), np.nan)
-        return self.speed_sum[filled] / n[:, 0, 0], mean, error
+        between = np.sqrt(np.maximum(self.speed_square[filled] / count - speed ** 2, 0.0))
+        within = np.sqrt(self.spread_square[filled] / count)
+        return RunUpCurves(speed, mean, error, within, between, count)
 
 
 def _crossing(f, a, level, peak, step):
@@ -180,44 +242,44 @@ def _crossing(f, a, level, peak, step):
     return math.nan, i
 
 
-def identify_resonances(speeds, amplitude, error, lines, quantity='acceleration',
-                        prominence=PROMINENCE):
+def identify_resonances(curves, lines, quantity='acceleration', prominence=PROMINENCE):
     """
     Return the :class:`Resonance` s of every line and channel, by line then frequency.
 
     Parameters
     ----------
-    speeds : ndarray, shape (S,)
-        Input speeds in rad/s, ascending (:meth:`RunUpBins.curves`).
-    amplitude, error : ndarray, shape (S, L, C)
-        Mean order amplitudes and their standard errors (NaN: unknown).
+    curves : RunUpCurves
     lines : OrderLines
     quantity : str
         What the samples measure: displacement, velocity or acceleration.
     prominence : float
-        Least prominence of a peak, as a share of its curve's largest value.
+        Least prominence of a peak, as a share of the largest amplitude of
+        any line in that channel (a line's leakage is no resonance).
 
     """
     if quantity not in QUANTITIES:
         raise ParameterError('quantity', f'must be one of {", ".join(QUANTITIES)}', quantity)
     found = []
-    if len(speeds) < 3:
+    amplitude = curves.amplitude
+    if len(curves.speeds) < 3:
         return found
     for line in range(amplitude.shape[1]):
-        order = int(lines.orders[line])
-        f = order * lines.reference_per_input * speeds / TWO_PI
+        hz_per_rad_s = int(lines.orders[line]) * lines.reference_per_input / TWO_PI
+        f = hz_per_rad_s * curves.speeds
+        spreads = (hz_per_rad_s * curves.within, hz_per_rad_s * curves.between)
         for channel in range(amplitude.shape[2]):
             a = amplitude[:, line, channel]
-            if not np.any(a > 0):
+            top = np.nanmax(amplitude[:, :, channel])
+            if not top > 0:
                 continue
-            peaks, _ = find_peaks(a, prominence=prominence * a.max())
+            peaks, _ = find_peaks(a, prominence=prominence * top)
             for peak in peaks:
-                found.append(_resonance(f, a, error[:, line, channel], peak, lines, line,
-                                        channel, quantity))
+                found.append(_resonance(f, spreads, a, curves.error[:, line, channel], peak,
+                                        lines, line, channel, quantity))
     return [r for r in found if r is not None]
 
 
-def _resonance(f, a, error, peak, lines, line, channel, quantity):
+def _resonance(f, spreads, a, error, peak, lines, line, channel, quantity):
     level = HALF_POWER * a[peak]
     f1, low = _crossing(f, a, level, peak, -1)
     f2, high = _crossing(f, a, level, peak, +1)
@@ -238,9 +300,10 @@ def _resonance(f, a, error, peak, lines, line, channel, quantity):
         sigma = sigma if np.all(np.isfinite(sigma) & (sigma > 0)) else None
         scale = a[peak] / sdof_amplitude(f[peak], guess_fn, guess_zeta, quantity)
         try:
+            within, between = (spread[window] for spread in spreads)
             values, covariance = curve_fit(
-                lambda x, fn, z, s: sdof_amplitude(x, fn, z, quantity, s), f[window],
-                a[window], p0=(guess_fn, guess_zeta, scale), sigma=sigma,
+                lambda x, fn, z, s: binned_amplitude(x, within, between, fn, z, quantity, s),
+                f[window], a[window], p0=(guess_fn, guess_zeta, scale), sigma=sigma,
                 bounds=((0.5 * guess_fn, 1e-6, 0.0), (2.0 * guess_fn, 0.7, np.inf)),
                 xtol=1e-14, ftol=1e-14, gtol=1e-14, max_nfev=2000)
             fn, zeta = float(values[0]), float(values[1])

@@ -38,6 +38,9 @@ class OrderBlock:
         Times of its first and last sample, s.
     time_s, speed : float
         Window-weighted mean time (s) and input speed Ω (rad/s).
+    speed_spread : float
+        Window-weighted standard deviation of Ω over the block, rad/s (a
+        block's amplitude is that of the mean complex response over it).
     amplitude, phase : ndarray, shape (L, C)
         |X_o| in the samples' unit and arg X_o in rad, per line and channel.
 
@@ -47,6 +50,7 @@ class OrderBlock:
     end_s: float
     time_s: float
     speed: float
+    speed_spread: float
     amplitude: np.ndarray
     phase: np.ndarray
 
@@ -108,11 +112,12 @@ class OrderTracker:
                 phasors = self._phasors(angle)
             part = slice(first, stop)
             w = np.sin(np.pi / self.turns * (angle[part] - start)) ** 2 * weight_step[part]
-            block = self._open.setdefault(j, [0.0, 0.0, 0.0, 0.0, None, times[first]])
+            block = self._open.setdefault(j, [0.0, 0.0, 0.0, 0.0, None, times[first], 0.0])
             block[0] += w.sum()
             block[1] += w @ speed[part]
             block[2] += w @ times[part]
             block[3] = times[stop - 1]
+            block[6] += w @ speed[part] ** 2
             # Σ x w e^(-2πi o θ), real: a complex product of slices misses BLAS.
             projection = phasors[:, part] @ (w[:, None] * samples[part])
             block[4] = projection if block[4] is None else block[4] + projection
@@ -120,12 +125,14 @@ class OrderTracker:
         top = angle.max()
         for j in sorted(self._open):
             if j * self.hop + self.turns <= top:
-                total, speed_sum, time_sum, end, projection, begin = self._open.pop(j)
+                total, speed_sum, time_sum, end, projection, begin, square = self._open.pop(j)
                 if total <= 0.0:
                     continue
                 count = len(projection) // 2
                 value = 2.0 * (projection[:count] + 1j * projection[count:]) / total
-                done.append(OrderBlock(begin, end, time_sum / total, speed_sum / total,
+                mean = speed_sum / total
+                spread = np.sqrt(max(square / total - mean * mean, 0.0))
+                done.append(OrderBlock(begin, end, time_sum / total, mean, spread,
                                        np.abs(value), np.angle(value)))
         return done
 
