@@ -249,7 +249,9 @@ def identify_resonances(curves, lines, quantity='acceleration', prominence=PROMI
     Parameters
     ----------
     curves : RunUpCurves
+        The lines' amplitudes over speed.
     lines : OrderLines
+        The lines tracked (their orders give f from Ω).
     quantity : str
         What the samples measure: displacement, velocity or acceleration.
     prominence : float

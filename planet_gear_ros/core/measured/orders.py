@@ -81,6 +81,8 @@ def order_lines(gearing, harmonics, sidebands):
     Parameters
     ----------
     gearing : Gearing
+        Or a parameter set with the operation parameters (tooth counts,
+        held and driven member).
     harmonics : int
         K, mesh harmonics 1..K (``mesh_harmonics``).
     sidebands : int

@@ -24,8 +24,10 @@ Refused
     per kind in :attr:`VibrationStream.counts`. The stream stays as it was.
 Memory
     The waiting chunks (at most ``max_wait_s`` of signal), the speed samples
-    they still need, two open blocks and the run-up bins: bounded by the
-    settings, not by the stream's length.
+    they still need (at most ``max_wait_s`` of them without vibration: a
+    chunk older than that finds the speed held back from there), two open
+    blocks and the run-up bins: bounded by the settings, not by the
+    stream's length.
 """
 
 import bisect
@@ -236,11 +238,13 @@ class VibrationStream:
             if not covered:
                 self.counts['speed_held'] += 1
             done.extend(self._track(start, x, rate))
-        keep = self._waiting[0][1] if self._waiting else self._end
-        if keep is not None:
-            self.speed.prune(keep)
+        if self._waiting:
+            self.speed.prune(self._waiting[0][1])
         elif self.speed.last_time is not None:
-            self.speed.prune(self.speed.last_time - self.settings.max_wait_s)
+            # Bounded without vibration too: a chunk older than max_wait_s
+            # finds the speed held back from there.
+            recent = self.speed.last_time - self.settings.max_wait_s
+            self.speed.prune(recent if self._end is None else max(self._end, recent))
         return done
 
     def _track(self, start, x, rate):

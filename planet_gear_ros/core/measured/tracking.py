@@ -91,6 +91,7 @@ class OrderTracker:
         times, angle, speed : ndarray, shape (n,)
             Sample times (s), reference angle θ (turns), input speed Ω (rad/s).
         samples : ndarray, shape (n, C)
+            The samples of C channels.
         sample_rate : float
             f_s in Hz.
 
