@@ -296,7 +296,7 @@ def _resonance(f, spreads, a, error, peak, lines, line, channel, quantity):
         high = min(high, int(np.searchsorted(f, f2 + width)))
     window = slice(low, high + 1)
     fn = zeta = fn_std = zeta_std = math.nan
-    points = high - low + 1
+    points = int(high - low + 1)
     if points >= FIT_POINTS:
         sigma = error[window]
         sigma = sigma if np.all(np.isfinite(sigma) & (sigma > 0)) else None
