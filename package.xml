@@ -31,7 +31,7 @@
        be named like python3-rerun-sdk-pip). Install it with pip:
        pip install rerun-sdk==0.41.0 -->
   <!-- rosbags (PyPI only, pure Python) reads rosbag2 recordings for
-       `python -m planet_gear_ros identify --bag`: pip install rosbags==0.11.9 -->
+       the identify command (its bag option): pip install rosbags==0.11.9 -->
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

@@ -115,7 +115,8 @@ def identify(parameters, arguments):
             'reference': lines.reference, 'mesh_order': lines.mesh_order,
             'reference_per_input': lines.reference_per_input,
             'sample_rate_hz': rate, 'quantity': arguments.quantity,
-            'counts': {kind: int(n) for kind, n in stream.counts.items()}, 'filled_bins': int(len(curves.speeds)),
+            'counts': {kind: int(n) for kind, n in stream.counts.items()},
+            'filled_bins': int(len(curves.speeds)),
             'resonances': [r.to_dict() for r in resonances]}, indent=2))
         return
     print(f'orders per {lines.reference} turn: mesh order q = {lines.mesh_order}, lines '
