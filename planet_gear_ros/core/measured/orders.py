@@ -179,6 +179,42 @@ class SpeedTrack:
             angle = 0.0
         self._samples.append((time_s, speed, angle))
 
+    def add_many(self, times, speeds):
+        """
+        Add speed samples in time order, at once; return how many were refused.
+
+        A batch that passes the checks of :meth:`add` as a whole is
+        integrated in one step; otherwise each sample goes through
+        :meth:`add` and the refused ones are counted and skipped.
+        """
+        times = np.asarray(times, dtype=float)
+        speeds = np.asarray(speeds, dtype=float)
+        if not len(times):
+            return 0
+        last = self._samples[-1][0] if self._samples else -np.inf
+        ok = (np.all(np.isfinite(times)) and np.all(np.isfinite(speeds))
+              and np.all(speeds >= 0) and np.all(speeds <= self.max_speed)
+              and times[0] > last and np.all(np.diff(times) > 0))
+        if not ok:
+            refused = 0
+            for time_s, speed in zip(times, speeds):
+                try:
+                    self.add(float(time_s), float(speed))
+                except SpeedError:
+                    refused += 1
+            return refused
+        if self._samples:
+            t0, w0, a0 = self._samples[-1]
+            t, w = np.concatenate([[t0], times]), np.concatenate([[w0], speeds])
+        else:
+            t, w, a0 = times, speeds, 0.0
+        angle = a0 + np.concatenate([[0.0], np.cumsum(
+            self.rho * 0.5 * (w[1:] + w[:-1]) * np.diff(t) / TWO_PI)])
+        start = 1 if self._samples else 0
+        self._samples.extend(zip(t[start:].tolist(), w[start:].tolist(),
+                                 angle[start:].tolist()))
+        return 0
+
     def prune(self, before_s):
         """Forget samples not needed for times >= ``before_s`` (keeps one before it)."""
         while len(self._samples) > 1 and self._samples[1][0] <= before_s:

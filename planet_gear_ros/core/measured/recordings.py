@@ -167,14 +167,19 @@ def track(stream, chunks, sample_rate, speed_times, speeds):
     """
     refusals = {}
     order = np.argsort(speed_times, kind='stable')
+    speed_times, speeds = np.asarray(speed_times)[order], np.asarray(speeds)[order]
     k = 0
+
+    def speeds_until(stop):
+        nonlocal k
+        refused = stream.counts['speed_refused']
+        stream.add_speeds(speed_times[k:stop], speeds[k:stop])
+        if stream.counts['speed_refused'] > refused and 'speed_refused' not in refusals:
+            refusals['speed_refused'] = (f'{stream.speed.topic}: refused samples (NaN, '
+                                         'negative, beyond max_input_speed or not newer)')
+        k = stop
     for end, samples in sorted(chunks, key=lambda item: item[0]):
-        while k < len(order) and speed_times[order[k]] <= end:
-            try:
-                stream.add_speed(float(speed_times[order[k]]), float(speeds[order[k]]))
-            except ParameterError as error:
-                refusals.setdefault('speed_refused', str(error))
-            k += 1
+        speeds_until(int(np.searchsorted(speed_times, end, side='right')))
         try:
             if isinstance(samples, ParameterError):
                 stream.counts[samples.kind] += 1
@@ -182,10 +187,6 @@ def track(stream, chunks, sample_rate, speed_times, speeds):
             stream.add_chunk(samples, sample_rate, float(end))
         except ParameterError as error:
             refusals.setdefault(getattr(error, 'kind', 'refused'), str(error))
-    for k in range(k, len(order)):
-        try:
-            stream.add_speed(float(speed_times[order[k]]), float(speeds[order[k]]))
-        except ParameterError as error:
-            refusals.setdefault('speed_refused', str(error))
+    speeds_until(len(speed_times))
     stream.flush()
     return refusals

@@ -160,6 +160,16 @@ class VibrationStream:
             raise
         return self._drain(force=False)
 
+    def add_speeds(self, times, speeds):
+        """
+        Add speed samples in time order at once (offline); return the completed blocks.
+
+        Refused samples are counted as ``speed_refused`` and skipped.
+        """
+        refused = self.speed.add_many(times, speeds)
+        self.counts['speed_refused'] += refused
+        return self._drain(force=False)
+
     def add_chunk(self, samples, sample_rate, end_s):
         """
         Add one chunk, shape (n,) or (n, C), ending at ``end_s``; return completed blocks.

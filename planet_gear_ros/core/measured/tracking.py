@@ -140,20 +140,28 @@ class OrderTracker:
     def _phasors(self, angle):
         """Return Re and Im of e^(-2πi o θ) for every line, stacked, shape (2L, n)."""
         lines = self.lines
-        harmonics = np.unique(lines.harmonics)
-        sidebands = int(lines.sidebands.max())
-        # The fraction of l q θ keeps the phase's precision over many turns.
-        phase = TWO_PI * (np.multiply.outer(harmonics * lines.mesh_order, angle) % 1.0)
-        harmonic = np.empty(phase.shape, dtype=complex)
-        harmonic.real, harmonic.imag = np.cos(phase), -np.sin(phase)
-        one = TWO_PI * (angle % 1.0)
-        powers = np.empty((sidebands + 1, len(angle)), dtype=complex)
-        powers[0] = 1.0
-        if sidebands:
-            powers[1].real, powers[1].imag = np.cos(one), -np.sin(one)
-        for m in range(2, sidebands + 1):
-            np.multiply(powers[m - 1], powers[1], out=powers[m])
-        sideband = np.concatenate([powers[:0:-1].conj(), powers])
+        harmonic = _powers(_unit(lines.mesh_order * angle), int(lines.harmonics.max()))[1:]
+        positive = _powers(_unit(angle), int(lines.sidebands.max()))
+        sideband = np.concatenate([positive[:0:-1].conj(), positive])
         # Lines are l-major (order_lines): rows Re, then Im, of e^(-2πi (l q + m) θ).
-        lines = (harmonic[:, None, :] * sideband[None, :, :]).reshape(-1, len(angle))
-        return np.concatenate([lines.real, lines.imag])
+        products = (harmonic[:, None, :] * sideband[None, :, :]).reshape(-1, len(angle))
+        return np.concatenate([products.real, products.imag])
+
+
+def _unit(turns):
+    """Return e^(-2πi θ) of angles in turns, from their fraction (precision over many turns)."""
+    phase = TWO_PI * (turns - np.floor(turns))
+    out = np.empty(phase.shape, dtype=complex)
+    out.real, out.imag = np.cos(phase), -np.sin(phase)
+    return out
+
+
+def _powers(base, count):
+    """Return the rows base^0 .. base^count, shape (count + 1, n)."""
+    out = np.empty((count + 1, len(base)), dtype=complex)
+    out[0] = 1.0
+    if count:
+        out[1] = base
+    for k in range(2, count + 1):
+        np.multiply(out[k - 1], base, out=out[k])
+    return out
