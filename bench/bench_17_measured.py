@@ -102,7 +102,9 @@ def main(results_dir, quick=False):
                      1e3 * max(f[1] for f in figures)))
     duration = 60.0
     x, speed_t, speed = _run_up_signal(lines, duration)
+    cpu = time.process_time()
     bins, found = _identify_offline(lines, x, speed_t, speed)
+    offline_cpu = time.process_time() - cpu
     curves = bins.curves()
     samples = timing.interleaved({
         'identify_resonances (600 bins x 21 lines)': lambda: identify_resonances(curves, lines),
@@ -116,12 +118,14 @@ def main(results_dir, quick=False):
         rows.append((f'{name}, s', s['median'], s['min'], s['p90']))
     whole = stats['offline run-up 60 s: tracking + identification']['median']
     result['run_up'] = {'stats_s': stats, 'met': whole <= RUN_UP_TARGET_S,
+                        'offline_cpu_s': offline_cpu,
                         'resonances': [r.to_dict() for r in found]}
     cpu1 = result['stream_1ch']['cpu_per_signal_second']
     verdicts = [
         f'stream at 51.2 kHz, 0.1 s chunks: {100 * cpu1:.3g} % of a core per s of signal '
         f'(target <= {100 * STREAM_TARGET:g} %: {"met" if cpu1 <= STREAM_TARGET else "NOT met"})',
-        f'identification of a 60 s run-up: {whole:.3g} s with the tracking, '
+        f'identification of a 60 s run-up: {whole:.3g} s with the tracking (CPU '
+        f'{offline_cpu:.3g} s), '
         f'{stats["identify_resonances (600 bins x 21 lines)"]["median"] * 1e3:.3g} ms from the '
         f'bins (target <= {RUN_UP_TARGET_S:g} s: '
         f'{"met" if whole <= RUN_UP_TARGET_S else "NOT met"}); found '

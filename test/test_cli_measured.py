@@ -4,6 +4,8 @@
 
 import json
 import math
+from pathlib import Path
+import shlex
 import subprocess
 import sys
 
@@ -160,3 +162,21 @@ def test_identify_table_through_the_module(tmp_path):
     assert lines[1].startswith('1 resonances (acceleration')
     fields = lines[3].split()
     assert fields[0] == 'l1' and float(fields[4]) == pytest.approx(FN, rel=1e-5)
+
+
+def test_the_readme_example_prints_what_it_shows(tmp_path):
+    readme = (Path(__file__).resolve().parents[1] / 'README.md').read_text(encoding='utf-8')
+    section = readme.split('### Measured vibration (offline)')[1].split('\n### ')[0]
+    script = section.split('```python\n')[1].split('```')[0]
+    console = section.split('```console\n')[1].split('```')[0].splitlines()
+    (tmp_path / 'write_run_up.py').write_text(script)
+    commands = [line[2:] for line in console if line.startswith('$ ')]
+    shown = [line for line in console if not line.startswith('$ ')]
+    assert commands[0] == 'python write_run_up.py'
+    for command in commands:
+        args = shlex.split(command)
+        assert args[0] == 'python'
+        done = subprocess.run([sys.executable] + args[1:], cwd=tmp_path, capture_output=True,
+                              text=True, timeout=300)
+        assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == shown
