@@ -154,6 +154,27 @@ def test_bad_chunks_are_refused_and_counted(samples, rate, name, kind):
     assert stream.counts['accepted'] == 1
 
 
+def test_bad_time_stamps_and_settings_are_refused():
+    stream = stream_with_speed(order_lines(GEARING, 1, 0))
+    for stamp in (math.nan, None, 'now'):
+        with pytest.raises(VibrationError, match='^vibration: needs a finite time stamp'):
+            stream.add_chunk(np.ones(10), FS, stamp)
+    for name, value in (('turns_per_block', 1), ('max_wait_s', -1.0),
+                        ('max_jitter_s', math.nan), ('max_chunk_samples', 0)):
+        with pytest.raises(ParameterError, match=f'^{name}:'):
+            StreamSettings(**{name: value})
+
+
+def test_a_new_sample_rate_restarts_the_blocks():
+    lines = order_lines(GEARING, 1, 0)
+    stream = stream_with_speed(lines)
+    t = np.arange(CHUNK) / FS
+    stream.add_chunk(sine(lines, t), FS, t[-1])
+    t2 = t[-1] + (1 + np.arange(CHUNK)) / (2 * FS)
+    stream.add_chunk(sine(lines, t2), 2 * FS, t2[-1])
+    assert stream.counts['gap'] == 1
+
+
 def test_vibration_without_speed_is_refused():
     stream = VibrationStream(order_lines(GEARING, 1, 0), 1000.0, speed_topic='input_speed')
     with pytest.raises(VibrationError, match='no speed sample on input_speed') as raised:

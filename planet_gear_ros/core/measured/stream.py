@@ -15,8 +15,9 @@ Continuity
     after the previous chunk's last continues it on the sample clock (the
     arrival jitter is not the DAQ's); one that starts later opens a ``gap``
     (the open order blocks are dropped, tracking restarts); one that starts
-    earlier overlaps samples already tracked and is refused as ``late``.
-    A chunk older than one still waiting is put before it (``reordered``).
+    earlier overlaps samples already tracked and is refused as ``late``; a
+    change of sample rate opens a gap too. A chunk older than one still
+    waiting is put before it (``reordered``).
 Refused
     Empty chunks, NaN or inf, a wrong layout, a sample rate that is not a
     positive finite number, vibration before any speed sample: each raises
@@ -82,6 +83,9 @@ class StreamSettings:
         b = self.turns_per_block
         if isinstance(b, bool) or not isinstance(b, (int, np.integer)) or not 2 <= b <= 10000:
             raise ParameterError('turns_per_block', 'must be an integer in [2, 10000]', b)
+        n = self.max_chunk_samples
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ParameterError('max_chunk_samples', 'must be an integer >= 1', n)
         for name in ('max_jitter_s', 'max_wait_s'):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not 0.0 <= value <= 3600.0:
@@ -223,7 +227,8 @@ class VibrationStream:
         if bad.any():
             raise VibrationError(self.topic, f'chunk has {int(bad.sum())} NaN or inf '
                                  'samples', int(bad.argmax()), 'not_finite')
-        if not math.isfinite(end_s):
+        if isinstance(end_s, bool) or not isinstance(
+                end_s, (int, float, np.floating, np.integer)) or not math.isfinite(end_s):
             raise VibrationError(self.topic, 'needs a finite time stamp in s', end_s, 'layout')
         if not len(self.speed):
             raise VibrationError(self.topic, f'no speed sample on {self.speed.topic} yet: the '
