@@ -7,7 +7,8 @@ The measured-vibration command of the command line: ``identify``.
 speed (``--vibration FILE --speed FILE``, or a rosbag2 recording ``--bag``),
 averages each line's amplitude in bins of speed and prints the resonances
 it finds in the run-up: natural frequency and damping ratio with their
-standard uncertainty (:mod:`planet_gear_ros.core.measured`). The gearing
+standard uncertainty per line, then per mode, the lines that crossed it
+merged (:mod:`planet_gear_ros.core.measured`). The gearing
 (tooth counts, held and driven member, ``mesh_harmonics``,
 ``max_input_speed``) comes from ``--params`` / ``--set``. Registered by
 :mod:`planet_gear_ros.cli`; errors are ParameterErrors (exit status 2).
@@ -16,8 +17,8 @@ standard uncertainty (:mod:`planet_gear_ros.core.measured`). The gearing
 import json
 import sys
 
-from planet_gear_ros.core.measured.identify import (identify_resonances, PROMINENCE,
-                                                    QUANTITIES, RunUpBins)
+from planet_gear_ros.core.measured.identify import (identify_resonances, merge_resonances,
+                                                    PROMINENCE, QUANTITIES, RunUpBins)
 from planet_gear_ros.core.measured.orders import order_lines
 from planet_gear_ros.core.measured.recordings import (file_chunks, read_bag, read_speed,
                                                       read_vibration, track)
@@ -110,6 +111,7 @@ def identify(parameters, arguments):
               file=sys.stderr)
     curves = bins.curves()
     resonances = identify_resonances(curves, lines, arguments.quantity, arguments.prominence)
+    modes = merge_resonances(resonances)
     if arguments.json:
         print(json.dumps({
             'reference': lines.reference, 'mesh_order': lines.mesh_order,
@@ -117,6 +119,7 @@ def identify(parameters, arguments):
             'sample_rate_hz': rate, 'quantity': arguments.quantity,
             'counts': {kind: int(n) for kind, n in stream.counts.items()},
             'filled_bins': int(len(curves.speeds)),
+            'modes': [m.to_dict() for m in modes],
             'resonances': [r.to_dict() for r in resonances]}, indent=2))
         return
     print(f'orders per {lines.reference} turn: mesh order q = {lines.mesh_order}, lines '
@@ -127,6 +130,10 @@ def identify(parameters, arguments):
     print(f'{len(resonances)} resonances ({arguments.quantity}; +-: standard uncertainty)')
     if resonances:
         print(_table(resonances))
+    print(f'{len(modes)} natural frequencies (lines merged within 1 %, weighted by 1/std^2):')
+    for m in modes:
+        print(f'  {m.natural_hz:.3f} +- {m.natural_hz_std:.3g} Hz, zeta {m.zeta:.5f} +- '
+              f'{m.zeta_std:.2g} ({", ".join(m.lines)})')
 
 
 COMMANDS = {'identify': identify}

@@ -9,7 +9,8 @@ import pytest
 from scipy.optimize import brentq, minimize_scalar
 
 from planet_gear_ros.core.measured.identify import (binned_amplitude, half_power_inversion,
-                                                    identify_resonances, QUANTITIES, RunUpBins,
+                                                    identify_resonances, merge_resonances,
+                                                    QUANTITIES, Resonance, RunUpBins,
                                                     RunUpCurves, sdof_amplitude,
                                                     sdof_response)
 from planet_gear_ros.core.measured.orders import order_lines
@@ -402,3 +403,36 @@ def test_run_up_identifies_a_single_dof_resonance_in_noise():
     assert r.zeta == pytest.approx(zeta, rel=0.03)
     assert abs(r.natural_hz - fn) < 5 * r.natural_hz_std + 1e-6 * fn
     assert abs(r.zeta - zeta) < 5 * r.zeta_std + 1e-3 * zeta
+
+
+def resonance(fn, fn_std, zeta=0.02, zeta_std=1e-4, label='l1'):
+    nan = math.nan
+    return Resonance(label, 1, 0, 100, 0, nan, nan, nan, (nan, nan), nan, nan, fn, fn_std,
+                     zeta, zeta_std, 9)
+
+
+def test_merge_weights_by_the_uncertainties_and_keeps_modes_apart():
+    modes = merge_resonances([resonance(1000.0, 1.0), resonance(1003.0, 2.0, label='l2'),
+                              resonance(2000.0, 0.5, label='l3'), resonance(math.nan, 1.0)])
+    assert [m.lines for m in modes] == [('l1/0', 'l2/0'), ('l3/0',)]
+    # Weights 1 and 1/4: mean 1000.6; χ² = 0.6² + (2.4/2)² = 1.8, Birge √1.8.
+    assert modes[0].natural_hz == pytest.approx(1000.6)
+    assert modes[0].natural_hz_std == pytest.approx(math.sqrt(1 / 1.25) * math.sqrt(1.8))
+    assert modes[1].natural_hz == 2000.0 and modes[1].natural_hz_std == 0.5
+    # Consistent values are not inflated.
+    close = merge_resonances([resonance(1000.0, 1.0), resonance(1000.5, 1.0)])[0]
+    assert close.natural_hz_std == pytest.approx(math.sqrt(0.5))
+
+
+def test_the_harmonics_of_one_mode_merge_to_it():
+    lines = order_lines(GEARING, 3, 0)
+    fn, zeta = 1500.0, 0.02
+    speeds = np.linspace(1.0, 628.0, 900)
+    f = lines.frequency_hz(speeds)
+    amplitude = np.stack([sdof_amplitude(f[:, k], fn, zeta) / (k + 1) for k in range(3)],
+                         axis=1)
+    found = identify_resonances(RunUpCurves.exact(speeds, amplitude[:, :, None]), lines)
+    modes = merge_resonances(found)
+    assert len(found) == 3 and len(modes) == 1
+    assert modes[0].natural_hz == pytest.approx(fn, rel=1e-9)
+    assert modes[0].zeta == pytest.approx(zeta, rel=1e-7)

@@ -319,3 +319,68 @@ def _resonance(f, spreads, a, error, peak, lines, line, channel, quantity):
                      float(f[peak] * TWO_PI / (lines.orders[line] * lines.reference_per_input)),
                      float(f[peak]), float(a[peak]), (f1, f2), hp_fn, hp_zeta, fn, fn_std,
                      zeta, zeta_std, points)
+
+
+@dataclasses.dataclass(frozen=True)
+class IdentifiedMode:
+    """
+    One natural frequency seen by one or more lines (and channels).
+
+    ``natural_hz`` and ``zeta`` are inverse-variance weighted means of the
+    lines' fits; their standard uncertainties are inflated by the Birge
+    ratio √(χ² / (n - 1)) where the lines scatter more than their own
+    uncertainties allow. ``lines`` names the lines (label/channel).
+    """
+
+    natural_hz: float
+    natural_hz_std: float
+    zeta: float
+    zeta_std: float
+    lines: tuple
+
+    def to_dict(self):
+        """Return a JSON-ready dict (NaN as None)."""
+        return {k: (None if isinstance(v, float) and not math.isfinite(v) else
+                    list(v) if isinstance(v, tuple) else v)
+                for k, v in dataclasses.asdict(self).items()}
+
+
+def _weighted(values, stds):
+    values, stds = np.asarray(values, dtype=float), np.asarray(stds, dtype=float)
+    known = np.isfinite(stds)
+    if not known.any():
+        return float(values.mean()), math.nan
+    values, stds = values[known], np.maximum(stds[known], 1e-12 * np.abs(values[known]))
+    w = stds ** -2.0
+    mean = float(w @ values / w.sum())
+    std = 1.0 / math.sqrt(w.sum())
+    if len(values) > 1:
+        birge = math.sqrt(float(w @ (values - mean) ** 2) / (len(values) - 1))
+        std *= max(1.0, birge)
+    return mean, std
+
+
+def merge_resonances(resonances, relative_tolerance=0.01):
+    """
+    Return the :class:`IdentifiedMode` s of ``resonances``, by frequency.
+
+    A mode crossed by several harmonics, sidebands or channels is one
+    natural frequency: fits within ``relative_tolerance`` of each other's
+    running mean are merged (the input of a calibration, one value each).
+    """
+    fitted = sorted((r for r in resonances if math.isfinite(r.natural_hz)),
+                    key=lambda r: r.natural_hz)
+    groups = []
+    for r in fitted:
+        if groups and abs(r.natural_hz / np.mean([g.natural_hz for g in groups[-1]]) - 1) \
+                <= relative_tolerance:
+            groups[-1].append(r)
+        else:
+            groups.append([r])
+    modes = []
+    for group in groups:
+        fn, fn_std = _weighted([r.natural_hz for r in group], [r.natural_hz_std for r in group])
+        zeta, zeta_std = _weighted([r.zeta for r in group], [r.zeta_std for r in group])
+        modes.append(IdentifiedMode(fn, fn_std, zeta, zeta_std,
+                                    tuple(f'{r.label}/{r.channel}' for r in group)))
+    return modes
