@@ -180,3 +180,11 @@ def test_the_readme_example_prints_what_it_shows(tmp_path):
                               text=True, timeout=300)
         assert done.returncode == 0, done.stderr
     assert done.stdout.splitlines() == shown
+
+
+def test_the_command_line_does_not_load_what_only_identify_needs():
+    code = ('import sys, planet_gear_ros.cli; '
+            'print([m for m in ("scipy.signal", "rosbags") if m in sys.modules])')
+    done = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          check=True, timeout=120)
+    assert done.stdout.strip() == '[]'

@@ -33,7 +33,6 @@ import math
 
 import numpy as np
 from scipy.optimize import curve_fit
-from scipy.signal import find_peaks
 
 from planet_gear_ros.core.operation.gearing import TWO_PI
 from planet_gear_ros.core.schema import ParameterError
@@ -259,6 +258,8 @@ def identify_resonances(curves, lines, quantity='acceleration', prominence=PROMI
         any line in that channel (a line's leakage is no resonance).
 
     """
+    # Imported here: scipy.signal doubles the start-up of every CLI command.
+    from scipy.signal import find_peaks
     if quantity not in QUANTITIES:
         raise ParameterError('quantity', f'must be one of {", ".join(QUANTITIES)}', quantity)
     found = []
