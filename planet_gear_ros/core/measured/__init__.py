@@ -15,8 +15,20 @@ Measured vibration: order tracking against the speed stream, run-up identificati
 * :mod:`.recordings`: CSV / NumPy files and rosbag2 recordings read into
   a stream (offline).
 
-ROS-free and Rerun-free like the rest of ``core``; the node's part (a
-``vibration`` subscription, the comparison with the virtual sensor) plugs
-in with :class:`~.stream.VibrationStream` (``on_block``) and
-:class:`~.identify.RunUpBins`.
+ROS-free and Rerun-free like the rest of ``core``. How the next steps plug in:
+
+* the node: one :class:`~.stream.VibrationStream` per revision's gearing,
+  ``add_speed`` from the speed callbacks, ``add_chunk`` from ``vibration``
+  (:func:`~.stream.chunk_from_layout` reads a ``Float64MultiArray``; the
+  chunk's time is its arrival), a :class:`~.identify.RunUpBins` as
+  ``on_block``, ``stream.counts`` and the refusals' messages for
+  /diagnostics. Its settings (sample rate, sidebands, ``turns_per_block``,
+  speed bins, ``max_jitter_s``, ``max_wait_s``, quantity) are CLI options
+  and dataclass fields now and become schema parameters with it.
+* the comparison with the virtual sensor: a predicted line at frequency f
+  and input speed Ω is order f / f_ref(Ω) (``OrderLines.reference_hz``),
+  i.e. the measured line (l, m) with l q + m equal to it.
+* calibration: :func:`~.identify.merge_resonances` gives one natural
+  frequency per mode with its standard uncertainty: the measured values
+  of ``core/design/fit.py`` and, as 1/std², their weights.
 """
