@@ -9,10 +9,13 @@ run: an ``sh`` block command by command, each to exit status 0 (N with
 ``{exit=N}`` beside ``{test}``: a refusal the page documents); a
 ``console`` block's ``$ `` commands likewise, and the lines below each must
 be what it prints (stdout and stderr; a line ``...`` stands for any number
-of lines). The commands of one page run in order in one scratch directory
-holding a copy of ``config/`` and ``my_gearbox.yaml`` (the docs' stand-in for
-a user's params file, a copy of ``config/gearbox.yaml``), with the test's
-Python first on PATH (``python``) and as ``.venv``.
+of lines). A block of any language whose fence carries ``{file=NAME}``
+(e.g. a Python script the next commands run) is written to ``NAME`` where
+it stands, before the commands below it. The commands of one page run in
+order in one scratch directory holding a copy of ``config/`` and
+``my_gearbox.yaml`` (the docs' stand-in for a user's params file, a copy of
+``config/gearbox.yaml``), with the test's Python first on PATH (``python``)
+and as ``.venv``.
 
 Generated blocks (``<!-- generated ...`` markers, doc/generated_blocks.py)
 are skipped: test/test_docs.py checks them. Shell blocks without ``{test}``
@@ -159,11 +162,20 @@ def output_matches(expected, actual):
     return re.fullmatch(pattern, text) is not None
 
 
-def _shell_blocks(page):
+def _blocks(page):
     # Generated blocks are what the code prints now (test_docs.py checks them): blanked out.
     text = GENERATED.sub(lambda m: '\n' * m[0].count('\n'), page.read_text(encoding='utf-8'))
-    return [(line, language, words, body) for line, language, words, body in code_blocks(text)
-            if language in SHELLS]
+    return code_blocks(text)
+
+
+def _shell_blocks(page):
+    return [block for block in _blocks(page) if block[1] in SHELLS]
+
+
+def _file_name(words):
+    """Return NAME of a ``{file=NAME}`` word, or None."""
+    names = [w[6:-1] for w in words if w.startswith('{file=') and w.endswith('}')]
+    return names[0] if names else None
 
 
 def _scratch(tmp_path):
@@ -187,8 +199,11 @@ TESTED = [p for p in _pages() if any('{test}' in words for _, _, words, _ in _sh
 def test_marked_commands_run_as_documented(page, tmp_path):
     env = _scratch(tmp_path)
     name = page.relative_to(ROOT)
-    for line, language, words, body in _shell_blocks(page):
-        if '{test}' not in words:
+    for line, language, words, body in _blocks(page):
+        if _file_name(words):
+            (tmp_path / _file_name(words)).write_text('\n'.join(body) + '\n', encoding='utf-8')
+            continue
+        if language not in SHELLS or '{test}' not in words:
             continue
         where = f'{name}:{line}'
         # {exit=N}: a command that refuses, as documented, with status N.
