@@ -30,7 +30,8 @@ come for ANALYSIS_DELAY_S, at the latest ANALYSIS_MAX_DELAY_S after the
 first revision still waiting: a burst of requests (a slider, ``ros2 param
 load`` scripts, a flood) is answered at the cost of the spectrum alone.
 A revision superseded by a newer one before that publishes its
-frequencies and modes only; the newer one publishes everything. (Not a
+frequencies and modes only; the newer one publishes everything. The
+startup revision is completed before the first request is taken. (Not a
 thread: the analysis is numpy calls of microseconds that hold the GIL, and
 the answer would wait for it.)
 ``set_parameters`` requests cost one revision each
@@ -169,6 +170,9 @@ class ModalNode(Node):
         self.add_post_set_parameters_callback(self._accept)
         self._pending = self.current
         self._publish()
+        # The startup revision is complete before any request is taken: a
+        # request in the first ANALYSIS_DELAY_S must not leave it unanalysed.
+        self._complete()
 
     @property
     def parameters(self):
