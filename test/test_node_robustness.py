@@ -89,8 +89,16 @@ def test_campaign_publications_equal_accepted_requests(live):
     process, probe, state = live
     # Barrier: one more accepted change; its message must be the last one.
     before = len(probe.frequencies)
-    target = 25.5 if state['parameters'].sun_mass != 25.5 else 26.5
-    assert probe.set(sun_mass=target)[0].successful
+    # The campaign may leave the gearbox near instability (at carrier speed
+    # the sun's mass enters the stiffness), where 25.5 kg may be refused: a
+    # step of 0.1 % from the accepted state is the fallback barrier.
+    mass = state['parameters'].sun_mass
+    for target in (25.5 if mass != 25.5 else 26.5, mass * 0.999, mass * 1.001):
+        if probe.set(sun_mass=target)[0].successful:
+            break
+        state['rejected'] += 1
+    else:
+        pytest.fail('no sun_mass accepted as the barrier')
     state['parameters'] = state['parameters'].replace(sun_mass=target)
     state['accepted'] += 1
     probe.next_frequencies(before)
