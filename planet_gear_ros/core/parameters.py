@@ -23,6 +23,7 @@ from planet_gear_ros.core.forced import excitation
 from planet_gear_ros.core.formulations.planets import MAX_PLANETS
 from planet_gear_ros.core.operation import gearing
 from planet_gear_ros.core.schema import coerce, ParameterError, ParameterSpec
+from planet_gear_ros.core.sensor import transducer
 
 # Bounds are wide engineering limits: they reject nonsense (negative masses,
 # 1e300 N/m) while leaving every real gearbox, and its sweeps, inside.
@@ -70,7 +71,7 @@ COMMON_SCHEMA = (
     ParameterSpec('rerun_allow_remote_url', 'bool', False, '', '', None, None, 'startup',
                   'read-only: let rerun_url name a host that is not loopback (127.0.0.0/8, '
                   '::1, localhost)'),
-)
+) + (transducer.PLANET_TE_SCALE,) + transducer.SENSOR_SCHEMA
 #: Parameters every rclpy node has besides its own; params files may set them.
 ROS_NODE_PARAMETERS = ('use_sim_time', 'start_type_description_service')
 
@@ -168,6 +169,7 @@ class Parameters:
         gearing.validate(self)
         excitation.validate(self)
         settings.validate(self)
+        transducer.validate(self)
 
     def __setattr__(self, name, value):
         """Refuse: a parameter set is immutable (use :meth:`replace`)."""

@@ -40,6 +40,7 @@ import numpy as np
 
 from planet_gear_ros.core.operation.gearing import Gearing, TWO_PI
 from planet_gear_ros.core.schema import ParameterError, ParameterSpec
+from planet_gear_ros.core.sensor.transducer import te_scale
 
 MICROMETRE = 1e-6
 #: Share of a mesh cycle within which a planet counts as fitting the assembly condition.
@@ -247,8 +248,10 @@ def mesh_excitation(values):
     sun_phase, ring_phase = mesh_phases(gearing, form.angles_rad(values), harmonics,
                                         values.ring_mesh_phase)
     count = len(meshes.sun)
-    sun_te = te_amplitudes(values, 'sun_mesh_te_um')[:, None] * np.exp(1j * sun_phase)
-    ring_te = te_amplitudes(values, 'ring_mesh_te_um')[:, None] * np.exp(1j * ring_phase)
+    scale = te_scale(values, count)  # a faulty planet's larger TE
+    sun_te = te_amplitudes(values, 'sun_mesh_te_um')[:, None] * scale * np.exp(1j * sun_phase)
+    ring_te = te_amplitudes(values, 'ring_mesh_te_um')[:, None] * scale * np.exp(
+        1j * ring_phase)
     directions = np.concatenate([meshes.sun, meshes.ring]).astype(float)
     stiffness = np.concatenate([meshes.sun_stiffness, meshes.ring_stiffness]).astype(float)
     te = np.concatenate([sun_te, ring_te], axis=1)
