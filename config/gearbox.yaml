@@ -110,3 +110,27 @@
     rerun_recording_dir_max_mb: 10240.0
     # read-only: let rerun_url name a host that is not loopback (127.0.0.0/8, ::1, localhost)
     rerun_allow_remote_url: false
+    # transmission error of planet n's sun and ring meshes as a multiple of the nominal (sun_mesh_te_um, ring_mesh_te_um), one value per planet; missing values = 1 (so [] is the nominal gearbox); a faulty planet > 1; symbol s_n; range [0, 1000]
+    planet_te_scale: []
+    # position of the virtual transducer on the held member (the housing), counter-clockwise from the x axis like the planet angles; symbol theta_s; unit deg; range [-360, 360]
+    sensor_angle_deg: 0.0
+    # direction the transducer measures: radial or tangential (counter-clockwise)
+    sensor_direction: radial
+    # what the transducer reports: acceleration (m/s^2), velocity (m/s) or displacement (m)
+    sensor_quantity: acceleration
+    # shape of the transfer-path window of a planet's angular distance to the transducer: hann (raised cosine, McFadden & Smith 1985) or rectangular; symbol w
+    sensor_window: hann
+    # total width of the transfer-path window: a planet farther than W/2 from the transducer is not heard; must be > 0; symbol W; unit deg; range [0, 360]
+    sensor_window_width_deg: 180.0
+    # Fourier terms |m| <= M of the window kept: sidebands m f_c around each mesh harmonic (the line spectrum is exact for the truncated window); symbol M; range [1, 400]
+    sensor_window_harmonics: 20
+    # acceleration at the transducer per N of a planet's mesh force with the planet at the transducer (the window's peak), along the measured direction; 0.01 = a rigid 100 kg housing; symbol g; unit m/s^2/N; range [0, 1e+06]
+    sensor_transfer_gain: 0.01
+    # sample rate of the synthesised transducer signal; symbol f_s; unit Hz; range [1, 1e+07]
+    sensor_sample_rate_hz: 51200.0
+    # length of one synthesised transducer signal (node: per update); symbol T; unit s; range [0.001, 600]
+    sensor_duration_s: 1.0
+    # node: most predictions per second while speeds arrive (at once on a new revision or a speed change beyond sensor_speed_change); 0 = sensor off; unit Hz; range [0, 100]
+    sensor_update_hz: 2.0
+    # node: relative speed change that triggers a prediction at once; range [0, 10]
+    sensor_speed_change: 0.02

@@ -128,7 +128,8 @@ class ParameterSpec:
     bounds (of every element, for arrays), ``None`` where there is none.
     ``group`` says who uses it: ``'gearbox'`` (the model), ``'response'``
     (the simulation), ``'operation'`` (the gearbox at speed), ``'rerun'``
-    (the node's recording sinks), ``'fit'`` (the node's calibration) or
+    (the node's recording sinks), ``'fit'`` (the node's calibration),
+    ``'sensor'`` (the virtual transducer: nothing is re-solved) or
     ``'startup'``: what must not change once the node runs (the model
     formulation, and what it fixes) and what a peer on the ROS network must not
     change (where recordings may be written, which viewers may be streamed
