@@ -37,6 +37,9 @@ response
 runup
     Resonance peaks of the mesh forces over the speed range with their
     amplification factors; ``--out`` writes the order curves as CSV.
+sensor
+    The predicted line spectrum of a transducer on the held member at one
+    speed (``--speed RPM``); ``--out`` a Rerun recording, ``--wav`` a WAV file.
 
 Invalid input exits with status 2 and one line naming the parameter and the
 rule it broke. So does a ``campbell`` range that reaches a speed where the
@@ -50,7 +53,7 @@ import math
 import os
 import sys
 
-from planet_gear_ros import cli_design, cli_forced
+from planet_gear_ros import cli_design, cli_forced, cli_sensor
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LEVEL_NAMES,
                                                         resonance_status)
@@ -129,6 +132,7 @@ def _parser():
                           help="print the resonance status at this speed of the driven member")
     cli_design.add_commands(commands, common)
     cli_forced.add_commands(commands, common)
+    cli_sensor.add_commands(commands, common)
     return parser
 
 
@@ -221,6 +225,8 @@ def main(argv=None):
             cli_design.COMMANDS[arguments.command](parameters, arguments)
         elif arguments.command in cli_forced.COMMANDS:
             cli_forced.COMMANDS[arguments.command](parameters, arguments)
+        elif arguments.command in cli_sensor.COMMANDS:
+            cli_sensor.COMMANDS[arguments.command](parameters, arguments)
         elif arguments.unconstrained and carrier_speed(parameters) != 0.0:
             _unconstrained(parameters, arguments.json)
         else:

@@ -46,14 +46,16 @@ def add_commands(commands, common):
                        help='speeds on [0, max_input_speed] (default 1000)')
 
 
-def _forced(parameters):
+def forced_model(parameters):
+    """Return the ForcedModel of ``parameters``, its assembly warnings printed to stderr."""
     forced = ForcedModel(parameters)
     for warning in forced.warnings:
         print(f'warning: {warning}', file=sys.stderr)
     return forced
 
 
-def _rpm_to_speed(text, parameters):
+def rpm_to_speed(text, parameters):
+    """Return ``--speed`` (rpm) in rad/s; a ParameterError naming --speed outside the range."""
     try:
         rpm = float(text)
     except ValueError:
@@ -116,8 +118,8 @@ def _response_text(forced, state, shares):
 
 def response(parameters, arguments):
     """Print the steady state at ``--speed`` (text or JSON)."""
-    speed = _rpm_to_speed(arguments.speed, parameters)
-    forced = _forced(parameters)
+    speed = rpm_to_speed(arguments.speed, parameters)
+    forced = forced_model(parameters)
     state = forced.response(speed)
     shares = participation_at(forced, speed)
     if arguments.json:
@@ -171,7 +173,7 @@ def runup(parameters, arguments):
         count = 0
     if not 2 <= count <= 100000:
         raise ParameterError('--speeds', 'must be an integer in [2, 100000]', arguments.speeds)
-    forced = _forced(parameters)
+    forced = forced_model(parameters)
     run = run_up(forced, speed_grid(parameters, count))
     peaks = find_peaks(forced, run)
     if arguments.out:
