@@ -8,7 +8,8 @@ The default blueprint of the node's recordings and of ``record``: three tabs.
   translations and rotations, each plot with its unit in its name;
 * **Operation**: the Campbell diagram (timeline ``input_speed_rpm``) and the
   live input speed and separation margin (timeline ``wall_time``), with the
-  table of critical speeds;
+  table of critical speeds, and the virtual sensor (:mod:`.sensor`: its
+  signal on timeline ``sensor_time``, its predicted lines);
 * **Sensitivities & fit**: the spectrum chart beside the heat map of
   (p/f) df/dp (one row per mode) and its columns; then the node's last
   fit to measured frequencies and its residuals.
@@ -20,7 +21,7 @@ the motion is largest, and plays in a loop at PLAYBACK_SPEED (1 ms of
 simulated time per second: an 856 Hz mode swings about once a second).
 """
 
-from planet_gear_ros.rerun_output import campbell, fit, sensitivity
+from planet_gear_ros.rerun_output import campbell, fit, sensitivity, sensor
 from planet_gear_ros.rerun_output.chart import BOUNDS
 from planet_gear_ros.rerun_output.operating_point import WALL_TIMELINE
 
@@ -85,7 +86,8 @@ def _operation(rrb):
                                plot_legend=rrb.PlotLegend(visible=False)),
             rrb.TextDocumentView(origin='campbell/table', name='Critical speeds'),
             row_shares=[1, 1, 2]),
-        column_shares=[2, 1], name=OPERATION)
+        sensor.view(rrb),
+        column_shares=[2, 1, 1.5], name=OPERATION)
 
 
 def blueprint(extent):

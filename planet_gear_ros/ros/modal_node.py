@@ -24,7 +24,10 @@ The driven member's speed (``input_speed``, ``joint_states``) is answered
 with the resonance status on ``/diagnostics``
 (:class:`~planet_gear_ros.ros.operation.OperationMonitor`); measured
 frequencies (``measured_frequencies``) with a fit of ``fit_parameters`` on
-``fit_result`` (:class:`~planet_gear_ros.ros.calibration.Calibration`). Simulated
+``fit_result`` (:class:`~planet_gear_ros.ros.calibration.Calibration`); the
+accepted speeds also with the predicted lines of a transducer on the held
+member on ``predicted_vibration``
+(:class:`~planet_gear_ros.ros.sensor.VirtualSensor`). Simulated
 responses and the Campbell diagram go to Rerun through
 :class:`~planet_gear_ros.rerun_output.RerunOutput`, which works in its own
 thread so that a slow or absent viewer never delays ROS. Any peer on the
@@ -49,6 +52,7 @@ from planet_gear_ros.ros.calibration import Calibration
 from planet_gear_ros.ros.messages import (create_output_publisher, frequencies_message,
                                           modes_message, sensitivities_message)
 from planet_gear_ros.ros.operation import OperationMonitor
+from planet_gear_ros.ros.sensor import VirtualSensor
 from planet_gear_ros.ros.parameters import (descriptor, from_ros, params_files,
                                             ros_argument_values, ROS_TYPES, sources_message,
                                             to_ros)
@@ -129,7 +133,9 @@ class ModalNode(Node):
                                       self._policy.directory, self._policy.overwrite,
                                       parameters.rerun_recording_max_mb * 1e6,
                                       parameters.rerun_recording_dir_max_mb * 1e6))
-        self._operation = OperationMonitor(self, submit_point=self._rerun.submit_point)
+        self._sensor = VirtualSensor(self, submit_log=self._rerun.submit_log)
+        self._operation = OperationMonitor(self, submit_point=self._rerun.submit_point,
+                                           submit_speed=self._sensor.submit_speed)
         self._calibration = Calibration(self, submit_log=self._rerun.submit_log)
         # One publication per accepted request: the set_parameters service
         # applies a request's parameters one by one, each with its own
@@ -310,6 +316,7 @@ class ModalNode(Node):
                            plan=revision.response, operation=revision.operation,
                            sensitivities=revision.sensitivities)
         self._operation.publish_revision(revision)
+        self._sensor.publish_revision(revision)
         # Last: the line says the revision reached every output (a shutdown
         # right after it still records it).
         self.get_logger().info(f'revision {revision.number}: spectrum of the '
@@ -320,6 +327,7 @@ class ModalNode(Node):
         # After a signal the context is gone; destroying first detaches the
         # logger from /rosout, so the closing messages go to the console only.
         self._calibration.close()
+        self._sensor.close()
         destroyed = super().destroy_node()
         self._rerun.close()
         return destroyed

@@ -145,6 +145,8 @@ class OperationMonitor:
     submit_point : callable, optional
         ``submit_point(wall_time_s, revision, margin)``: the live operating
         point for Rerun, called at most every :data:`POINT_INTERVAL_S`.
+    submit_speed : callable, optional
+        ``submit_speed(speed, now_s)``: every accepted speed (the virtual sensor).
     clock : callable
         Monotonic seconds (staleness, throttling).
 
@@ -158,9 +160,10 @@ class OperationMonitor:
 
     """
 
-    def __init__(self, node, submit_point=None, clock=time.monotonic):
+    def __init__(self, node, submit_point=None, clock=time.monotonic, submit_speed=None):
         self._node = node
         self._submit_point = submit_point
+        self._submit_speed = submit_speed
         self._clock = clock
         self._name = f'{node.get_fully_qualified_name().lstrip("/")}: {STATUS_NAME}'
         self._revision = None
@@ -252,6 +255,8 @@ class OperationMonitor:
             return
         self.accepted += 1
         self._margin, self._source, self._good_s = margin, source, now
+        if self._submit_speed is not None:
+            self._submit_speed(margin.speed, now)
         if self._policy.due(now, self._level(now)):
             self._publish(now)
         if self._submit_point is not None and now - self._point_s >= POINT_INTERVAL_S:

@@ -1,0 +1,181 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+The live virtual sensor of ``modal_node``: predicted lines at the live speed.
+
+:class:`VirtualSensor` takes the accepted speed samples of
+:class:`~planet_gear_ros.ros.operation.OperationMonitor` (``submit_speed``:
+two assignments and a comparison per sample, in the executor's thread) and
+predicts in its own thread, never in a ROS callback:
+
+* at most ``sensor_update_hz`` times a second while speeds arrive, and at
+  once on a new revision or a speed that moved by more than
+  ``sensor_speed_change`` (relative) since the last prediction (then at
+  most every MIN_INTERVAL_S), it computes
+  the transducer's lines (:class:`~planet_gear_ros.core.sensor.lines.SensorModel`,
+  built once per revision from its spectrum) and publishes them, latched, on
+  ``predicted_vibration`` (``std_msgs/Float64MultiArray``, one row of 5 per
+  line: frequency in Hz, amplitude in the unit of ``sensor_quantity``, order
+  of the driven member's speed, mesh harmonic, sideband; dimensions ``line``
+  and ``frequency_hz,amplitude,order,harmonic,sideband``);
+* hands the Rerun output a log entry (``submit_log``) that synthesises the
+  signal (``sensor_sample_rate_hz``, ``sensor_duration_s``) in the Rerun
+  worker's thread, only if a sink is open there.
+
+A revision whose forced model cannot be built (``modal_damping_ratio`` 0)
+turns the sensor off until the next one, with one warning.
+"""
+
+import math
+import threading
+import time
+
+from planet_gear_ros.core.forced.steady import ForcedModel
+from planet_gear_ros.core.schema import ParameterError
+from planet_gear_ros.core.sensor.lines import SensorModel
+from planet_gear_ros.core.sensor.synthesis import aliasing_warnings, synthesize
+from planet_gear_ros.ros.messages import array_message, create_output_publisher
+from std_msgs.msg import Float64MultiArray
+
+TOPIC = 'predicted_vibration'
+COLUMNS = 'frequency_hz,amplitude,order,harmonic,sideband'
+#: A failing prediction is logged at most this often (s).
+WARN_INTERVAL_S = 5.0
+#: Shortest time between two predictions a speed change triggers (s): a run-up from rest
+#: changes the speed by a large share at every sample.
+MIN_INTERVAL_S = 0.05
+
+
+def lines_message(lines):
+    """Return the Float64MultiArray of ``lines``: one row of 5 per line (module docstring)."""
+    rows = lines.rows()
+    return array_message(rows.ravel(), [('line', len(rows)), (COLUMNS, 5)])
+
+
+class VirtualSensor:
+    """
+    The predicted vibration at the live speed; see the module docstring.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        Owner of the publisher and the logger.
+    submit_log : callable, optional
+        ``RerunOutput.submit_log``.
+    clock : callable
+        Monotonic seconds.
+
+    Attributes
+    ----------
+    predictions : int
+        Line spectra published.
+
+    """
+
+    def __init__(self, node, submit_log=None, clock=time.monotonic):
+        self._node = node
+        self._submit_log = submit_log
+        self._clock = clock
+        self._publisher = create_output_publisher(node, Float64MultiArray, TOPIC)
+        self._condition = threading.Condition()
+        self._revision = None      # the revision to predict for
+        self._model = None         # (revision number, SensorModel or None)
+        self._speed = None         # latest accepted speed, rad/s
+        self._due = False          # a prediction is wanted now
+        self._last_speed = math.nan
+        self._last_s = -math.inf
+        self._interval_s = math.inf
+        self._change = 0.0
+        self._closing = False
+        self.predictions = 0
+        self._thread = threading.Thread(target=self._run, name='virtual_sensor', daemon=True)
+        self._thread.start()
+
+    def publish_revision(self, revision):
+        """Predict for ``revision`` from now on (its model is built in the sensor's thread)."""
+        p = revision.parameters
+        with self._condition:
+            self._revision = revision
+            self._interval_s = 1.0 / p.sensor_update_hz if p.sensor_update_hz > 0 else math.inf
+            self._change = p.sensor_speed_change
+            self._due = self._speed is not None
+            self._condition.notify_all()
+
+    def submit_speed(self, speed, now_s):
+        """Take an accepted speed sample (rad/s) at ``now_s`` (monotonic s); return at once."""
+        self._speed = speed
+        if self._due or self._interval_s == math.inf:
+            return
+        since = now_s - self._last_s
+        if since >= self._interval_s or (since >= MIN_INTERVAL_S and abs(
+                speed - self._last_speed) > self._change * abs(self._last_speed)):
+            with self._condition:
+                self._due = True
+                self._condition.notify_all()
+
+    def close(self, timeout_s=5.0):
+        """Stop the sensor's thread."""
+        with self._condition:
+            self._closing = True
+            self._condition.notify_all()
+        self._thread.join(timeout_s)
+
+    def _run(self):
+        while True:
+            with self._condition:
+                while not (self._due or self._closing):
+                    self._condition.wait()
+                if self._closing:
+                    return
+                self._due = False
+                revision, speed = self._revision, self._speed
+            if revision is None or speed is None or revision.parameters.sensor_update_hz <= 0:
+                continue
+            # When the prediction starts: a slow one must not be followed at once by the next.
+            self._last_s, self._last_speed = self._clock(), speed
+            try:
+                self._predict(revision, speed)
+            except Exception as error:  # noqa: B902 - the sensor must not end the node
+                self._node.get_logger().error(
+                    f'virtual sensor: internal error {type(error).__name__}: {error}',
+                    throttle_duration_sec=WARN_INTERVAL_S)
+
+    def _sensor_model(self, revision):
+        if self._model is None or self._model[0] != revision.number:
+            p = revision.parameters
+            try:
+                model = SensorModel(p, ForcedModel(p, revision.spectrum))
+            except (ParameterError, NotImplementedError) as error:
+                self._node.get_logger().warning(f'revision {revision.number}: virtual sensor '
+                                                f'off: {error}')
+                model = None
+            self._model = (revision.number, model)
+        return self._model[1]
+
+    def _predict(self, revision, speed):
+        model = self._sensor_model(revision)
+        if model is None:
+            return
+        lines = model.lines(speed)
+        self._publisher.publish(lines_message(lines))
+        self.predictions += 1
+        if self._submit_log is not None:
+            self._submit_log(_rerun_entry(revision, lines, time.time()))
+
+
+def _rerun_entry(revision, lines, wall_time_s):
+    """Return ``log(rr, stream)``: synthesise once (in the Rerun thread), log to each sink."""
+    p = revision.parameters
+    rate = p.sensor_sample_rate_hz
+    made = []
+
+    def log(rr, stream):
+        from planet_gear_ros.rerun_output.operating_point import WALL_TIMELINE
+        from planet_gear_ros.rerun_output.sensor import log_sensor, MAX_STREAMED_SAMPLES
+        if not made:
+            duration = min(p.sensor_duration_s, MAX_STREAMED_SAMPLES / rate)
+            made.append(synthesize(lines, rate, duration))
+        log_sensor(rr, stream, revision.number, p, lines, made[0], rate,
+                   aliasing_warnings(lines, rate),
+                   times=[rr.TimeColumn(WALL_TIMELINE, timestamp=[wall_time_s])])
+    return log
