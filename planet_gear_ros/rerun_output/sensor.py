@@ -45,8 +45,9 @@ def view(rrb):
     """Return the sensor's views for the Operation tab: signal, spectrum, table."""
     return rrb.Vertical(
         rrb.TimeSeriesView(origin='sensor/signal',
-                           name=f'Virtual sensor signal (timeline {SIGNAL_TIMELINE})',
-                           plot_legend=rrb.PlotLegend(corner='RightTop')),
+                           name=f'Virtual sensor signal (timeline {SIGNAL_TIMELINE}; '
+                           'unit in the table below)',
+                           plot_legend=rrb.PlotLegend(visible=False)),
         rrb.Spatial2DView(origin='sensor/spectrum',
                           name='Predicted line spectrum: |A| over f / kHz'),
         rrb.TextDocumentView(origin='sensor/lines', name='Predicted lines'),
@@ -114,8 +115,9 @@ def log_sensor(rr, stream, revision, parameters, lines, signal, sample_rate_hz, 
     """
     signal = np.asarray(signal, dtype=float)[:MAX_STREAMED_SAMPLES]
     count = len(signal)
-    stream.log('sensor/signal', rr.SeriesLines(names=signal_name(parameters, lines),
-                                               colors=LINE_COLOR, widths=1.0), static=True)
+    stream.log('sensor/signal', rr.SeriesLines(
+        names=signal_name(parameters, lines), colors=LINE_COLOR, widths=1.0,
+        aggregation_policy=rr.components.AggregationPolicy.MinMax), static=True)
     if count:
         stream.send_columns('sensor/signal', indexes=[
             rr.TimeColumn(SIGNAL_TIMELINE, duration=np.arange(count) / sample_rate_hz),
