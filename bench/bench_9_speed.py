@@ -54,7 +54,7 @@ TARGET_RATIO = 1.2
 TARGET_P50_MS = 5.0
 
 
-def _publish_for(probe, seconds, first_index):
+def publish_for(probe, seconds, first_index):
     """Publish at RATE_HZ on a fixed schedule for ``seconds``; return the next index."""
     period = 1.0 / RATE_HZ
     index = first_index
@@ -81,14 +81,15 @@ def _cpu_s(process):
     return times.user + times.system
 
 
-def _cpu_phase(probe, processes, quick):
+def cpu_phase(probe, processes, quick):
+    """Publish at RATE_HZ; return (messages sent, window s, {name: % of a core over it})."""
     import psutil
     window = 6.0 if quick else WINDOW_S
     handles = {name: psutil.Process(p.pid) for name, p in processes.items()}
-    index = _publish_for(probe, WARMUP_S, 0)
+    index = publish_for(probe, WARMUP_S, 0)
     before = {name: _cpu_s(h) for name, h in handles.items()}
     wall = time.perf_counter()
-    index = _publish_for(probe, window, index)
+    index = publish_for(probe, window, index)
     wall = time.perf_counter() - wall
     after = {name: _cpu_s(h) for name, h in handles.items()}
     return index, wall, {name: 100.0 * (after[name] - before[name]) / wall for name in handles}
@@ -121,7 +122,8 @@ def _latency_phase(probe, changes):
     return np.asarray(latencies) * 1e3, lost
 
 
-def _stop(processes):
+def stop_processes(processes):
+    """SIGINT every process still running; return their exit statuses."""
     for process in processes.values():
         if process.poll() is None:
             process.send_signal(signal.SIGINT)
@@ -150,16 +152,16 @@ def main(results_dir, quick=False):
             before = _accepted(probe.status_after(lambda: probe.send_speed(0.0),
                                                   lambda s: s.level == b'\x00',
                                                   what='the first status'))
-            sent, wall, cpu = _cpu_phase(probe, {'node': node.process, **bare}, quick)
+            sent, wall, cpu = cpu_phase(probe, {'node': node.process, **bare}, quick)
             # STALE comes once the node has taken every message: its count is final.
             used = _accepted(probe.next_status(lambda s: s.level == b'\x03',
                                                what='STALE after the stream')) - before
-            statuses = _stop(bare)
+            statuses = stop_processes(bare)
             ms, lost = _latency_phase(probe, changes)
         finally:
             probe.close()
             rclpy.shutdown()
-            statuses = _stop(bare)
+            statuses = stop_processes(bare)
             status = node.stop(signal.SIGINT)
         received = int((scratch / 'bare.count').read_text())
     ratio = cpu['node'] / cpu['bare']

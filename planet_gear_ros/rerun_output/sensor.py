@@ -37,8 +37,9 @@ LABELLED_LINES = 12
 LISTED_LINES = 60
 LINE_COLOR = (30, 90, 200, 255)
 HARMONIC_COLOR = (60, 60, 60, 255)
-#: Most samples streamed per prediction (a longer signal is cut to this).
-MAX_STREAMED_SAMPLES = 1 << 17
+#: Most samples streamed per prediction (a longer signal is cut to this): 0.16 s at
+#: 51.2 kHz, a carrier turn at 1500 rpm; 15 ms of the Rerun worker per prediction.
+MAX_STREAMED_SAMPLES = 1 << 13
 
 
 def view(rrb):
