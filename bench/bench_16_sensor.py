@@ -47,8 +47,9 @@ TARGET_REAL_TIME = 50.0
 TARGET_RATIO = 1.2
 TARGET_P50_MS = 50.0
 CHANGES = 100
+STARTUP_TIMEOUT_S = 90.0
 #: Between two speed changes (s): past the sensor's shortest interval.
-CHANGE_PERIOD_S = 0.12
+CHANGE_PERIOD_S = 0.3
 
 
 def _synthesis(quick):
@@ -125,13 +126,14 @@ def _ros_phases(quick):
         probe.node.create_subscription(Float64MultiArray, 'predicted_vibration',
                                        probe.predicted.append, LATCHED)
         try:
+            # Two nodes start at once on two shared cores: more than discovery's time.
             probe.spin_until(lambda: probe.speed.get_subscription_count() >= 3,
+                             timeout_s=STARTUP_TIMEOUT_S,
                              what='the three input_speed subscribers')
             probe.status_after(lambda: probe.send_speed(0.0), lambda s: True,
                                what='the first status')
             sent, wall, cpu = bench_9_speed.cpu_phase(
                 probe, {'sensor on': on.process, 'sensor off': off.process, **bare}, quick)
-            predictions = len(probe.predicted)
             bench_9_speed.stop_processes(bare)
             off.stop(signal.SIGINT)
             ms = _latency(probe, 30 if quick else CHANGES)
@@ -143,7 +145,7 @@ def _ros_phases(quick):
             if off.process.poll() is None:
                 off.stop(signal.SIGINT)
         received = int((scratch / 'bare.count').read_text())
-    return {'sent': sent, 'wall': wall, 'cpu': cpu, 'predictions_during_stream': predictions,
+    return {'sent': sent, 'wall': wall, 'cpu': cpu,
             'bare_received': received, 'latency_ms': ms, 'exit_status': status}
 
 
@@ -163,7 +165,6 @@ def main(results_dir, quick=False):
         'stats_us': stats, 'line_counts': counts, 'real_time_factor': synth,
         'cpu_percent_of_one_core': cpu, 'on_over_floor': on_ratio, 'off_over_floor': off_ratio,
         'on_over_off': cpu['sensor on'] / cpu['sensor off'],
-        'predictions_during_stream': ros['predictions_during_stream'],
         'messages_sent': ros['sent'], 'bare_received': ros['bare_received'],
         'latency_ms': {'median': float(p50), 'p90': float(p90), 'p99': float(p99),
                        'max': float(ms.max())},
@@ -176,8 +177,7 @@ def main(results_dir, quick=False):
         timing.table(['candidate', 'median µs', 'p10', 'p90'], rows),
         f'synthesis: {slowest:.0f} x real time at 51.2 kHz, slowest case (target >= '
         f'{TARGET_REAL_TIME:g}); lines {counts}',
-        f'input_speed at 1 kHz over {ros["wall"]:.1f} s ({ros["sent"]} sent; '
-        f'{ros["predictions_during_stream"]} predictions received meanwhile)',
+        f'input_speed at 1 kHz over {ros["wall"]:.1f} s ({ros["sent"]} sent in all)',
         f'  modal_node, sensor on   {cpu["sensor on"]:6.1f} % of a core  ({on_ratio:.2f} x floor, '
         f'target <= {TARGET_RATIO})',
         f'  modal_node, sensor off  {cpu["sensor off"]:6.1f} %  ({off_ratio:.2f} x floor)',

@@ -41,9 +41,10 @@ TOPIC = 'predicted_vibration'
 COLUMNS = 'frequency_hz,amplitude,order,harmonic,sideband'
 #: A failing prediction is logged at most this often (s).
 WARN_INTERVAL_S = 5.0
-#: Shortest time between two predictions a speed change triggers (s): a run-up from rest
-#: changes the speed by a large share at every sample.
-MIN_INTERVAL_S = 0.05
+#: Shortest time between two predictions a speed change triggers (s): on a run-up the
+#: speed changes by more than sensor_speed_change all the time, and each prediction
+#: costs the node CPU (about 0.5 ms) that the 1 kHz speed stream leaves little room for.
+MIN_INTERVAL_S = 0.2
 
 
 def lines_message(lines):

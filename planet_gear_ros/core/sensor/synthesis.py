@@ -55,8 +55,9 @@ def synthesize(lines, sample_rate_hz, duration_s, start_s=0.0):
     tau = np.arange(BLOCK) / sample_rate_hz
     t_b = start_s + np.arange(blocks) * (BLOCK / sample_rate_hz)
     c = lines.amplitude * np.exp(1j * np.outer(t_b, nu))              # (blocks, L)
-    e = np.exp(1j * np.outer(nu, tau))                                # (L, BLOCK)
-    signal = c.real @ e.real - c.imag @ e.imag
+    # Real cos and sin: numpy's complex exp is some ten times slower.
+    phase = np.outer(nu, tau)                                         # (L, BLOCK)
+    signal = c.real @ np.cos(phase) - c.imag @ np.sin(phase)
     return signal.ravel()[:count]
 
 
