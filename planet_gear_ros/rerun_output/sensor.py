@@ -37,7 +37,7 @@ LABELLED_LINES = 12
 LISTED_LINES = 60
 LINE_COLOR = (30, 90, 200, 255)
 HARMONIC_COLOR = (60, 60, 60, 255)
-#: Most samples streamed per prediction (a longer signal is cut to this): 0.16 s at
+#: Most samples the node streams per prediction (the start of its signal): 0.16 s at
 #: 51.2 kHz, a carrier turn at 1500 rpm; 15 ms of the Rerun worker per prediction.
 MAX_STREAMED_SAMPLES = 1 << 13
 
@@ -106,7 +106,7 @@ def log_sensor(rr, stream, revision, parameters, lines, signal, sample_rate_hz, 
     parameters : Parameters
     lines : LineSpectrum
     signal : ndarray
-        The synthesised signal (at most MAX_STREAMED_SAMPLES are streamed).
+        The synthesised signal (the node's: at most MAX_STREAMED_SAMPLES).
     sample_rate_hz : float
     notes : sequence of str
         Warnings shown with the table (aliasing).
@@ -114,7 +114,7 @@ def log_sensor(rr, stream, revision, parameters, lines, signal, sample_rate_hz, 
         Further times (one value each) of the spectrum and the table.
 
     """
-    signal = np.asarray(signal, dtype=float)[:MAX_STREAMED_SAMPLES]
+    signal = np.asarray(signal, dtype=float)
     count = len(signal)
     stream.log('sensor/signal', rr.SeriesLines(
         names=signal_name(parameters, lines), colors=LINE_COLOR, widths=1.0,
