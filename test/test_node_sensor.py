@@ -73,6 +73,13 @@ def test_predicted_lines_follow_the_speed_and_the_parameters(tmp_path, probe):
         assert not result.successful and 'sensor_window_width_deg' in result.reason
         _prediction(probe, 1500 * RPM, base.replace(planet_te_scale=(1.0, 1.5)),
                     'the lines after a refused request')
+        # No forced response without damping: the sensor is off for that revision only.
+        assert probe.set(modal_damping_ratio=0.0)[0].successful
+        probe.status_after(lambda: probe.send_speed(2000 * RPM), lambda s: True)
+        node.wait_for_output('virtual sensor off: modal_damping_ratio')
+        assert probe.set(modal_damping_ratio=0.05)[0].successful
+        damped = base.replace(planet_te_scale=(1.0, 1.5), modal_damping_ratio=0.05)
+        _prediction(probe, 2000 * RPM, damped, 'the lines once damped again')
     finally:
         assert node.stop(signal.SIGINT) == 0
 

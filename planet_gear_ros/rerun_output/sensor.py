@@ -101,13 +101,17 @@ def log_sensor(rr, stream, revision, parameters, lines, signal, sample_rate_hz, 
     rr : module
         ``rerun``.
     stream : rerun.RecordingStream
+        Where to log.
     revision : int
         The ``revision`` timeline's value.
     parameters : Parameters
+        The sensor's parameters (placement, names).
     lines : LineSpectrum
+        The predicted lines.
     signal : ndarray
         The synthesised signal (the node's: at most MAX_STREAMED_SAMPLES).
     sample_rate_hz : float
+        Its sample rate in Hz.
     notes : sequence of str
         Warnings shown with the table (aliasing).
     times : sequence of rerun.TimeColumn

@@ -19,8 +19,9 @@ predicts in its own thread, never in a ROS callback:
   of the driven member's speed, mesh harmonic, sideband; dimensions ``line``
   and ``frequency_hz,amplitude,order,harmonic,sideband``);
 * hands the Rerun output a log entry (``submit_log``) that synthesises the
-  signal (``sensor_sample_rate_hz``, ``sensor_duration_s``) in the Rerun
-  worker's thread, only if a sink is open there.
+  signal (``sensor_sample_rate_hz``, ``sensor_duration_s``, at most
+  MAX_STREAMED_SAMPLES) in the Rerun worker's thread, only if a sink is open
+  there, and only when the revision or the speed changed.
 
 A revision whose forced model cannot be built (``modal_damping_ratio`` 0)
 turns the sensor off until the next one, with one warning.
@@ -88,6 +89,7 @@ class VirtualSensor:
         self._interval_s = math.inf
         self._change = 0.0
         self._closing = False
+        self._logged = None        # (revision number, speed) last handed to Rerun
         self.predictions = 0
         self._thread = threading.Thread(target=self._run, name='virtual_sensor', daemon=True)
         self._thread.start()
@@ -160,7 +162,9 @@ class VirtualSensor:
         lines = model.lines(speed)
         self._publisher.publish(lines_message(lines))
         self.predictions += 1
-        if self._submit_log is not None:
+        # The same lines again (a steady speed) would only make the Rerun worker busy.
+        if self._submit_log is not None and self._logged != (revision.number, speed):
+            self._logged = (revision.number, speed)
             self._submit_log(_rerun_entry(revision, lines, time.time()))
 
 
