@@ -40,6 +40,9 @@ runup
 identify
     Resonances (natural frequency, damping ratio, uncertainty) identified
     from a measured run-up: ``--vibration FILE --speed FILE`` or ``--bag``.
+sensor
+    The predicted line spectrum of a transducer on the held member at one
+    speed (``--speed RPM``); ``--out`` a Rerun recording, ``--wav`` a WAV file.
 
 Invalid input exits with status 2 and one line naming the parameter and the
 rule it broke. So does a ``campbell`` range that reaches a speed where the
@@ -53,7 +56,7 @@ import math
 import os
 import sys
 
-from planet_gear_ros import cli_design, cli_forced, cli_measured
+from planet_gear_ros import cli_design, cli_forced, cli_measured, cli_sensor
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LEVEL_NAMES,
                                                         resonance_status)
@@ -133,6 +136,7 @@ def _parser():
     cli_design.add_commands(commands, common)
     cli_forced.add_commands(commands, common)
     cli_measured.add_commands(commands, common)
+    cli_sensor.add_commands(commands, common)
     return parser
 
 
@@ -227,6 +231,8 @@ def main(argv=None):
             cli_forced.COMMANDS[arguments.command](parameters, arguments)
         elif arguments.command in cli_measured.COMMANDS:
             cli_measured.COMMANDS[arguments.command](parameters, arguments)
+        elif arguments.command in cli_sensor.COMMANDS:
+            cli_sensor.COMMANDS[arguments.command](parameters, arguments)
         elif arguments.unconstrained and carrier_speed(parameters) != 0.0:
             _unconstrained(parameters, arguments.json)
         else:

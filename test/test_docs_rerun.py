@@ -21,9 +21,11 @@ import pytest
 from rrd_reader import entity_paths
 
 PAGE = Path(__file__).resolve().parents[1] / 'doc' / 'reference' / 'rerun_entities.md'
-# Logged by the node only: a fit of measured_frequencies, the live speed and margin.
+# Logged by the node only: a fit of measured_frequencies, the live speed and margin, the
+# virtual sensor at the live speed.
 NODE_ONLY = {'fit/result', 'fit/residual_hz', 'operation/input_speed_rpm',
-             'operation/margin_percent', 'campbell/chart/operating_point'}
+             'operation/margin_percent', 'campbell/chart/operating_point', 'sensor/signal',
+             'sensor/spectrum/lines', 'sensor/spectrum/harmonics', 'sensor/lines'}
 # Rerun's own entity of recording properties.
 RERUN_OWN = {'__properties'}
 

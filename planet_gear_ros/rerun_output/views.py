@@ -23,7 +23,7 @@ the motion is largest, and plays in a loop at PLAYBACK_SPEED (1 ms of
 simulated time per second: an 856 Hz mode swings about once a second).
 """
 
-from planet_gear_ros.rerun_output import campbell, fit, sensitivity
+from planet_gear_ros.rerun_output import campbell, fit, sensitivity, sensor
 from planet_gear_ros.rerun_output.chart import BOUNDS
 from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
 
@@ -82,7 +82,8 @@ def _operation(rrb):
                                plot_legend=rrb.PlotLegend(visible=False)),
             rrb.TextDocumentView(origin='campbell/table', name='Critical speeds'),
             row_shares=[1, 1, 2]),
-        column_shares=[2, 1], name=OPERATION)
+        sensor.view(rrb),
+        column_shares=[2, 1, 1.5], name=OPERATION)
 
 
 def blueprint(extent):

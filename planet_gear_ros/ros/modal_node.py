@@ -41,7 +41,10 @@ The driven member's speed (``input_speed``, ``joint_states``) is answered
 with the resonance status on ``/diagnostics``
 (:class:`~planet_gear_ros.ros.operation.OperationMonitor`); measured
 frequencies (``measured_frequencies``) with a fit of ``fit_parameters`` on
-``fit_result`` (:class:`~planet_gear_ros.ros.calibration.Calibration`). Simulated
+``fit_result`` (:class:`~planet_gear_ros.ros.calibration.Calibration`); the
+accepted speeds also with the predicted lines of a transducer on the held
+member on ``predicted_vibration``
+(:class:`~planet_gear_ros.ros.sensor.VirtualSensor`). Simulated
 responses and the Campbell diagram go to Rerun through
 :class:`~planet_gear_ros.rerun_output.RerunOutput`, which works in its own
 thread so that a slow or absent viewer never delays ROS. Any peer on the
@@ -72,6 +75,7 @@ from planet_gear_ros.ros.parameters import (declare_schema, from_ros, params_fil
 from planet_gear_ros.ros.requests import (answer_set_parameters, entry_count_refusal,
                                           replace_set_parameters_service, unchanged_read_only)
 from planet_gear_ros.ros.revision_log import revision_line, superseded_line, WarningOnce
+from planet_gear_ros.ros.sensor import VirtualSensor
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -157,7 +161,9 @@ class ModalNode(Node):
                                       self._policy.directory, self._policy.overwrite,
                                       parameters.rerun_recording_max_mb * 1e6,
                                       parameters.rerun_recording_dir_max_mb * 1e6))
-        self._operation = OperationMonitor(self, submit_point=self._rerun.submit_point)
+        self._sensor = VirtualSensor(self, submit_log=self._rerun.submit_log)
+        self._operation = OperationMonitor(self, submit_point=self._rerun.submit_point,
+                                           submit_speed=self._sensor.submit_speed)
         self._calibration = Calibration(self, submit_log=self._rerun.submit_log)
         # One publication per accepted request: the set_parameters service
         # applies a request's parameters one by one, each with its own
@@ -363,6 +369,7 @@ class ModalNode(Node):
         if logger.get_effective_level() <= LoggingSeverity.DEBUG:
             logger.debug(f'revision {revision.number}: spectrum\n'
                          f'{(revision.at_speed or spectrum).table()}')
+        self._sensor.publish_revision(revision)
         # Last: the line says the revision reached every output (a shutdown
         # right after it still records it).
         logger.info(revision_line(revision, self._logged_parameters, self._operation.margin))
@@ -373,6 +380,7 @@ class ModalNode(Node):
         # After a signal the context is gone; destroying first detaches the
         # logger from /rosout, so the closing messages go to the console only.
         self._calibration.close()
+        self._sensor.close()
         destroyed = super().destroy_node()
         self._rerun.close()
         return destroyed
