@@ -171,12 +171,14 @@ def _campbell(parameters, arguments):
     else:
         g, records = operation.gearing, operation.critical_speeds
         excited = sum(not r.suppressed for r in records)
+        phased = sum(r.reason == 'phasing' for r in records)
         top = operation.margins.max_speed * RPM_PER_RAD_S
         print(f'{g.driven} driven, {g.held} held: mesh frequency f_m = '
               f'{g.mesh_hz_per_rad_s:.6g} Hz per rad/s ({g.mesh_hz_per_rad_s / RPM_PER_RAD_S:.6g}'
               f' Hz per rpm); harmonics 1..{parameters.mesh_harmonics}; {len(records)} '
-              f'critical speeds in [0, {top:.0f}] rpm, {excited} excited, '
-              f'{len(records) - excited} suppressed by phasing')
+              f'critical speeds in [0, {top:.0f}] rpm, {excited} excited (driven by the meshes), '
+              f'{len(records) - excited} not: {phased} by phasing, '
+              f'{len(records) - excited - phased} by the mesh geometry')
         print(critical_speed_table(records, operation.stability_limit))
     if operation.stability_limit is not None:
         limit = operation.stability_limit

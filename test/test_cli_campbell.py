@@ -35,7 +35,8 @@ def test_cli_campbell_table_lists_every_critical_speed(revision):
     run = _cli()
     assert run.returncode == 0, run.stderr
     lines = run.stdout.strip().splitlines()
-    assert '36 critical speeds in [0, 6000] rpm, 9 excited, 27 suppressed' in lines[0]
+    assert ('36 critical speeds in [0, 6000] rpm, 6 excited (driven by the meshes), 30 not: 27 '
+            'by phasing, 3 by the mesh geometry') in lines[0]
     rows = [line.split() for line in lines[2:]]
     records = revision.operation.critical_speeds
     assert len(rows) == len(records) == 36
@@ -45,7 +46,10 @@ def test_cli_campbell_table_lists_every_critical_speed(revision):
                                               abs=0.005)
         assert float(row[1]) == pytest.approx(3 * r.frequency_hz / r.harmonic, abs=0.5)
         assert (int(row[2]), int(row[3]), row[4]) == (r.harmonic, r.mode_number, r.mode_class)
-        assert row[7] == ('EXCITED' if row[4] == 'rotational' else 'suppressed')
+        # Mode 5 (1779 Hz) is in-phase radial planet motion: no mesh spring deflects.
+        assert row[7] == ('EXCITED' if row[4] == 'rotational' and r.mode_number != 5 else
+                          'no:mesh' if r.mode_number == 5 else 'no:phasing')
+        assert (float(row[8]) > 0.1) == (row[7] == 'EXCITED')
 
 
 def test_cli_campbell_json_is_the_campbell_data(revision):
@@ -144,7 +148,8 @@ def test_speed_dependent_diagram_names_the_modes_at_rest(tmp_path):
 
     p = Parameters(held_member='ring', sun_teeth=17, planet_teeth=17, ring_teeth=51,
                    max_input_speed=1100.0)
-    operation = analyse(p, None, solver=solver)
+    operation = analyse(p, None, solver=solver,
+                        rule=lambda values, spectrum, phasing, speeds: phasing)
     path = tmp_path / 'spinning.rrd'
     record_campbell(operation, path)
     _, modes = read_scalars(path, 'campbell/modes', timeline='input_speed_rpm')

@@ -21,13 +21,27 @@ def paper():
     return compute_revision(Parameters())
 
 
+def mesh_driven(revision):
+    """Per mode: the in-phase mesh deflections (wave 0) of the sun or ring meshes see it."""
+    p = revision.parameters
+    meshes = p.formulation.mesh_deflections(p)
+    modes = revision.spectrum.modes
+    seen = np.maximum(np.abs(meshes.sun.sum(axis=0) @ modes),
+                      np.abs(meshes.ring.sum(axis=0) @ modes))
+    return seen > 1e-6 * seen.max()
+
+
 def test_paper_critical_speeds_are_the_closed_form(paper):
     # Carrier held, sun driven: f_m = z_s Ω / 2π, so harmonic k meets f at
-    # Ω = 2π f / (20 k). z_s / N = 5: only wave number 0 (rotational) is excited.
+    # Ω = 2π f / (20 k). z_s / N = 5: only wave number 0 can be excited, and
+    # of those only the modes the in-phase mesh deflections see (not mode 5,
+    # the in-phase radial planet motion at 1779 Hz).
     f = paper.spectrum.frequencies_hz
     waves = paper.spectrum.wave_numbers
+    seen = mesh_driven(paper)
+    assert not seen[4] and waves[4] == 0 and seen[[3, 12, 15]].all()
     limit = Parameters().max_input_speed
-    expected = sorted((TWO_PI * f[j] / (20 * k), k, j + 1, bool(waves[j] != 0))
+    expected = sorted((TWO_PI * f[j] / (20 * k), k, j + 1, bool(waves[j] != 0 or not seen[j]))
                       for k in (1, 2, 3) for j in range(len(f))
                       if 0 < f[j] and TWO_PI * f[j] / (20 * k) <= limit)
     found = [(r.speed, r.harmonic, r.mode_number, r.suppressed)
@@ -41,7 +55,9 @@ def test_paper_critical_speeds_are_the_closed_form(paper):
 
 def test_paper_margins_against_brute_force(paper):
     f = paper.spectrum.frequencies_hz
-    excitable = [j for j in range(len(f)) if f[j] > 0 and paper.spectrum.wave_numbers[j] == 0]
+    seen = mesh_driven(paper)
+    excitable = [j for j in range(len(f)) if f[j] > 0 and paper.spectrum.wave_numbers[j] == 0
+                 and seen[j]]
     margins = paper.operation.margins
     for speed in np.random.default_rng(3).uniform(1.0, Parameters().max_input_speed, 300):
         mesh = 20 * speed / TWO_PI
@@ -145,7 +161,9 @@ def test_speed_dependent_path_against_closed_form_and_brute_force():
     p = Parameters(held_member='ring', sun_teeth=17, planet_teeth=17, ring_teeth=51,
                    mesh_harmonics=4, max_input_speed=1100.0)
     calls = []
-    operation = analyse(p, None, solver=toy_solver(calls))
+    # The toy's modes are not the model's: the phasing rule decides.
+    operation = analyse(p, None, solver=toy_solver(calls),
+                        rule=lambda values, spectrum, phasing, speeds: phasing)
     ratio = 17 / 68
     np.testing.assert_allclose(calls[0], ratio * np.linspace(0, 1100.0, 50), rtol=1e-15)
     c = 17 * 51 / 68 / TWO_PI

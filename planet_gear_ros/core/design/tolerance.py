@@ -27,8 +27,9 @@ worker (:mod:`.distributed`), with the same bits.
 Per sample: the natural frequencies at rest, at ``speed`` (input speed,
 rad/s) when given, the excited critical speeds in the operating range and
 the separation margin level at ``speed`` (:mod:`~..operation`). *Excited*
-is decided in one place, :func:`excited_critical_speeds` (today: not
-suppressed by planet phasing).
+is decided in one place, :func:`excited_critical_speeds`: the meshes drive
+the pair (:mod:`~planet_gear_ros.core.forced.driven`, which the analysis
+hands the critical speeds and the margins).
 """
 
 import dataclasses
@@ -159,8 +160,9 @@ def excited_critical_speeds(records):
     """
     Return the critical speeds among ``records`` (CriticalSpeed) that are excited.
 
-    The one definition of "excited" of the Monte Carlo (today: planet
-    phasing does not suppress the harmonic for the mode's wave number).
+    The one definition of "excited" of the Monte Carlo: the record is not
+    suppressed, i.e. the meshes drive the pair
+    (:class:`~planet_gear_ros.core.forced.driven.DrivenPairs`).
     """
     return tuple(record for record in records if not record.suppressed)
 

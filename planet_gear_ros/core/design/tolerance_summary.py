@@ -88,7 +88,7 @@ def linear_in_range(job, nominal, linear):
     low, high = job.speed_range
     high = min(high, job.base.max_input_speed)
     arguments = (operation.gearing.mesh_hz_per_rad_s, operation.campbell.harmonics,
-                 nominal.spectrum.classes, nominal.spectrum.wave_numbers, operation.phasing)
+                 nominal.spectrum.classes, nominal.spectrum.wave_numbers, operation.driven)
     grid = np.array([low, high]) if high > low else np.array([low])
     return np.array([any(excited_critical_speeds(critical_speeds(grid, np.maximum(f, 0.0),
                                                                  *arguments)))

@@ -7,7 +7,7 @@ The gearbox in operation, once per revision: critical speeds, margins, Campbell 
 adds to a revision: the input speeds ``linspace(0, max_input_speed,
 campbell_speed_count)`` (rad/s of the driven member), the natural
 frequencies over them (:func:`frequencies_at_speed`), the critical speeds of
-harmonics 1..``mesh_harmonics`` with their phasing, the
+harmonics 1..``mesh_harmonics``, driven or not (:mod:`~..forced.driven`), the
 :class:`~.resonance.MarginTable` that answers live speed samples without an
 eigensolve, and the :class:`Campbell` data (CLI ``campbell --json``, Rerun).
 
@@ -33,6 +33,7 @@ import dataclasses
 import numpy as np
 
 from planet_gear_ros.core import gyroscopic
+from planet_gear_ros.core.forced.driven import driven_pairs
 from planet_gear_ros.core.operation.gearing import (Gearing, is_equally_spaced, MODE_CLASSES,
                                                     Phasing, TWO_PI)
 from planet_gear_ros.core.operation.resonance import critical_speeds, MarginTable
@@ -256,6 +257,9 @@ class Operation:
     stability_limit : StabilityLimit or None
         The first unstable speed of [0, max_input_speed], None if there is
         none; every other field covers [0, ``stability_limit.stable_speed``].
+    driven : DrivenPairs
+        Which pairs the meshes drive (:mod:`~planet_gear_ros.core.forced.driven`):
+        what ``critical_speeds`` and ``margins`` call excited.
 
     """
 
@@ -265,9 +269,10 @@ class Operation:
     margins: MarginTable
     campbell: Campbell
     stability_limit: StabilityLimit = None
+    driven: object = None
 
 
-def analyse(parameters, spectrum, solver=frequencies_at_speed):
+def analyse(parameters, spectrum, solver=frequencies_at_speed, rule=driven_pairs):
     """
     Compute the :class:`Operation` of ``parameters``, whose spectrum at rest is ``spectrum``.
 
@@ -281,6 +286,10 @@ def analyse(parameters, spectrum, solver=frequencies_at_speed):
     solver : callable
         ``solver(parameters, carrier_speeds, spectrum) -> SpeedSpectra``,
         :func:`frequencies_at_speed` unless a test gives its own.
+    rule : callable
+        ``rule(parameters, spectrum, phasing, carrier_speeds or None)``: what
+        decides which pairs are excited, :func:`~..forced.driven.driven_pairs`
+        unless a test of a toy solver gives its own.
 
     Returns
     -------
@@ -308,8 +317,11 @@ def analyse(parameters, spectrum, solver=frequencies_at_speed):
         return solver(v, np.array([carrier_ratio * speed]), spectrum).frequencies_hz[0]
     phasing = Phasing(v.sun_teeth, v.ring_teeth, v.planet_count,
                       is_equally_spaced(v.formulation.angles_rad(v)))
+    # Excited = driven by the meshes (the one definition), phasing its explanation.
+    driven = rule(v, spectrum, phasing, carrier_ratio * speeds
+                  if spectra.speed_dependent else None)
     arguments = (speeds, spectra.frequencies_hz, c, harmonics, spectra.classes,
-                 spectra.wave_numbers, phasing)
+                 spectra.wave_numbers, driven)
     # Speed-dependent roots are refined on the model itself, not its interpolant.
     records = critical_speeds(*arguments,
                               frequencies_at=exact if spectra.speed_dependent else None)
@@ -322,7 +334,7 @@ def analyse(parameters, spectrum, solver=frequencies_at_speed):
                 if spectra.speed_dependent else 0)
     return Operation(gearing, phasing, records, margins,
                      campbell_data(speeds, spectra.frequencies_hz, c, harmonics, records,
-                                   spectra.classes, limit, rigid), limit)
+                                   spectra.classes, limit, rigid), limit, driven)
 
 
 def stability_limit(parameters, stable, unstable, carrier_ratio):

@@ -167,13 +167,20 @@ def critical_speed_rows(records, stability_limit=None):
 
 
 def critical_speed_table(records, stability_limit=None):
-    """Readable table of critical speeds for the log (rad/s, rpm, Hz), then the stability limit."""
+    """
+    Readable table of critical speeds for the log (rad/s, rpm, Hz), then the stability limit.
+
+    Column ``driven``: EXCITED where the meshes drive the pair, else why not
+    (``no:phasing``, ``no:mesh`` the mesh geometry); ``share`` its
+    participation (:mod:`~planet_gear_ros.core.forced.driven`).
+    """
     lines = [f'{"speed rad/s":>11}  {"rpm":>8}  {"harm.":>5}  {"mode":>4}  '
-             f'{"class":<13}  {"k":>2}  {"f / Hz":>9}  phasing']
+             f'{"class":<13}  {"k":>2}  {"f / Hz":>9}  {"driven":<10}  {"share":>8}']
     for r in records:
+        driven = f'no:{r.reason or "phasing"}' if r.suppressed else 'EXCITED'
         lines.append(f'{r.speed:>11.2f}  {r.speed * 60.0 / TWO_PI:>8.0f}  {r.harmonic:>5}  '
                      f'{r.mode_number:>4}  {r.mode_class:<13}  {r.wave_number:>2}  '
-                     f'{r.frequency_hz:>9.2f}  {"suppressed" if r.suppressed else "EXCITED"}')
+                     f'{r.frequency_hz:>9.2f}  {driven:<10}  {r.participation:>8.2g}')
     if stability_limit is not None:
         lines.append(f'{stability_limit.speed:>11.2f}  '
                      f'{stability_limit.speed * 60.0 / TWO_PI:>8.0f}  UNSTABLE: '

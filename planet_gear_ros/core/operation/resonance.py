@@ -51,7 +51,12 @@ class CriticalSpeed:
 
     ``speed`` in rad/s, ``frequency_hz`` the common frequency in Hz,
     ``mode_number`` 1-based as in the spectrum table, ``suppressed`` True
-    when planet phasing cancels this harmonic's excitation of the mode.
+    when the rule (:class:`~planet_gear_ros.core.forced.driven.DrivenPairs`
+    in a revision: the meshes do not drive the mode; a bare ``Phasing``:
+    phasing cancels the harmonic) says the pair is not excited;
+    ``participation`` its share (NaN from a bare phasing rule) and
+    ``reason`` why it is not driven (``'phasing'``, ``'mesh'``; ``''``
+    when driven).
     """
 
     speed: float
@@ -61,6 +66,8 @@ class CriticalSpeed:
     wave_number: int
     frequency_hz: float
     suppressed: bool
+    participation: float = math.nan
+    reason: str = ''
 
 
 def _speed_grid(speeds):
@@ -173,8 +180,9 @@ def critical_speeds(speeds, frequencies_hz, mesh_hz_per_rad_s, harmonics, classe
         Harmonics k of the mesh frequency.
     classes, wave_numbers : array_like, shape (n,) or (S, n)
         Class name and cyclic wave number (-1 unknown) of each mode.
-    phasing : Phasing
-        Decides which (harmonic, mode) pairs are suppressed.
+    phasing : Phasing or DrivenPairs
+        Decides which (harmonic, mode) pairs are suppressed (a revision
+        gives :class:`~planet_gear_ros.core.forced.driven.DrivenPairs`).
     frequencies_at : callable, optional
         ``frequencies_at(speed) -> (n,)`` Hz of the model itself; refines
         speed-dependent roots exactly (else: on the PCHIP interpolant).
@@ -193,6 +201,8 @@ def critical_speeds(speeds, frequencies_hz, mesh_hz_per_rad_s, harmonics, classe
     c = float(mesh_hz_per_rad_s)
     harmonics = [int(k) for k in harmonics]
     excited = spectra.excited(phasing, harmonics)
+    shares = (np.stack([phasing.participation(k, spectra.wave_numbers) for k in harmonics])
+              if hasattr(phasing, 'participation') else np.full(excited.shape, math.nan))
     found = []
     for ki, k in enumerate(harmonics):
         if spectra.constant:
@@ -203,10 +213,13 @@ def critical_speeds(speeds, frequencies_hz, mesh_hz_per_rad_s, harmonics, classe
             roots = _roots_on_grid(spectra, c, k, frequencies_at)
         for omega, j in roots:
             row = spectra.locate(omega)[2]
+            wave = int(spectra.wave_numbers[row, j])
+            driven = bool(excited[ki, row, j])
+            reason = '' if driven else (phasing.reason(k, wave) if hasattr(
+                phasing, 'reason') else 'phasing')
             found.append(CriticalSpeed(
-                float(omega), k, int(j) + 1, str(spectra.classes[row, j]),
-                int(spectra.wave_numbers[row, j]), float(k * c * omega),
-                not bool(excited[ki, row, j])))
+                float(omega), k, int(j) + 1, str(spectra.classes[row, j]), wave,
+                float(k * c * omega), not driven, float(shares[ki, row, j]), reason))
     return tuple(sorted(found, key=lambda r: (r.speed, r.harmonic, r.mode_number)))
 
 

@@ -1,0 +1,123 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+The one definition of an *excited* critical speed: the meshes drive the mode.
+
+A (harmonic l, mode j) pair is driven where the modal participation
+(:mod:`.participation`) of the sun meshes or of the ring meshes, each with a
+unit transmission error at every planet (their phases from the planet
+positions, Parker & Lin 2004), on the mode's cluster exceeds
+EXCITED_FRACTION: the mesh *can* drive it, whatever TE amplitudes are set
+(those say how strongly, :mod:`.runup`). The phasing rule l z ≡ ±k (mod N)
+(:class:`~planet_gear_ros.core.operation.gearing.Phasing`) stays the
+explanation of the zeros of whole classes; the mesh geometry explains the
+others (the paper's in-phase radial planet mode, which the tangential mesh
+springs do not deflect). At a carrier speed the share is that of the
+gyroscopic modes, so a harmonic drives one whirl direction of a split pair.
+
+:func:`driven_pairs` is what :func:`~planet_gear_ros.core.operation.campbell.analyse`
+hands :func:`~planet_gear_ros.core.operation.resonance.critical_speeds` and
+:class:`~planet_gear_ros.core.operation.resonance.MarginTable` in place of
+the phasing rule: the margins, the critical speed tables, the Campbell data
+and the tolerance analysis all follow it.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from planet_gear_ros.core.forced.excitation import mesh_excitation
+from planet_gear_ros.core.forced.participation import participation
+from planet_gear_ros.core.gyroscopic import spectrum_at_speed, speed_problem
+from planet_gear_ros.core.response import EXCITED_FRACTION
+
+#: Why a pair is not driven, as the critical speed tables say it.
+NOT_DRIVEN = {'phasing': 'phasing', 'mesh': 'mesh geometry'}
+
+
+@dataclasses.dataclass(frozen=True)
+class DrivenPairs:
+    """
+    Which (harmonic, mode) pairs the meshes drive, per row of a speed grid.
+
+    Called like :meth:`Phasing.excited <planet_gear_ros.core.operation.gearing.Phasing.excited>`
+    (``excited(harmonic, wave_numbers)``), but decided by the mode shapes:
+    ``wave_numbers`` (rows, n) or (n,) only gives the shape of the answer,
+    which must be that of the grid's modes.
+
+    Attributes
+    ----------
+    harmonics : tuple of int
+        Mesh harmonics l, 1..K.
+    share : ndarray, shape (K, rows, n)
+        Participation: the larger of the sun meshes' and the ring meshes'
+        cluster share (unit TE) on each mode, 0..1.
+    phasing : Phasing
+        The rule that explains the zeros of whole classes.
+
+    """
+
+    harmonics: tuple
+    share: np.ndarray
+    phasing: object
+
+    def _row(self, array, harmonic, wave_numbers):
+        return array[self.harmonics.index(int(harmonic))].reshape(np.shape(wave_numbers))
+
+    def excited(self, harmonic, wave_numbers):
+        """Return bool like ``wave_numbers``: the meshes drive the mode at ``harmonic``."""
+        return self._row(self.share > EXCITED_FRACTION, harmonic, wave_numbers)
+
+    def participation(self, harmonic, wave_numbers):
+        """Return the participation share (0..1) like ``wave_numbers`` at ``harmonic``."""
+        return self._row(self.share, harmonic, wave_numbers)
+
+    def reason(self, harmonic, wave_number):
+        """Return why a pair that is not driven is not: ``'phasing'`` or ``'mesh'``."""
+        return 'mesh' if bool(self.phasing.excited(harmonic, wave_number)) else 'phasing'
+
+
+def _mesh_shares(spectrum, excitation, gyroscopic=None):
+    """Per mode, the larger cluster share of the sun meshes alone and the ring meshes alone."""
+    shares = []
+    for mesh in (0, 1):
+        alone = np.zeros_like(excitation.forces)
+        alone[:, mesh] = excitation.forces[:, mesh]
+        part = participation(spectrum, dataclasses.replace(excitation, forces=alone),
+                             gyroscopic)
+        per_mode = np.zeros(part.share.shape)
+        for c, cluster in enumerate(part.clusters):
+            per_mode[:, cluster.indices] = part.cluster_share[:, c][:, None]
+        shares.append(per_mode)
+    return np.maximum(*shares)
+
+
+def driven_pairs(parameters, spectrum, phasing, carrier_speeds=None):
+    """
+    Return the :class:`DrivenPairs` of harmonics 1..``mesh_harmonics``.
+
+    Parameters
+    ----------
+    parameters : Parameters
+        Any formulation.
+    spectrum : Spectrum
+        Its spectrum at rest.
+    phasing : Phasing
+        The explanation of the zeros.
+    carrier_speeds : array_like, shape (S,), optional
+        Ω_c in rad/s of the rows of a speed-dependent spectrum (one row of
+        gyroscopic modes each); None: one row, the modes at rest.
+
+    """
+    harmonics = tuple(range(1, parameters.mesh_harmonics + 1))
+    unit = [1.0] * len(harmonics)
+    excitation = mesh_excitation(parameters.replace(sun_mesh_te_um=unit, ring_mesh_te_um=unit))
+    if carrier_speeds is None:
+        share = _mesh_shares(spectrum, excitation)[:, None, :]
+    else:
+        problem = speed_problem(parameters)
+        gyroscopic = parameters.formulation.gyroscopic(parameters)
+        share = np.stack([_mesh_shares(spectrum_at_speed(parameters, speed, problem),
+                                       excitation, gyroscopic)
+                          for speed in np.asarray(carrier_speeds, dtype=float)], axis=1)
+    return DrivenPairs(harmonics, share, phasing)
