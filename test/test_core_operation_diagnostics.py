@@ -83,19 +83,28 @@ def test_publish_policy_period_and_level_change():
 
 
 def test_critical_speed_array_layout():
-    records = (CriticalSpeed(308.6, 3, 13, 'rotational', 0, 2947.24, False),
-               CriticalSpeed(268.9, 1, 2, 'translational', 1, 856.1, True))
-    data, dims = critical_speed_rows(records)
+    records = (CriticalSpeed(308.6, 3, 13, 'rotational', 0, 2947.24, False, 0.979),
+               CriticalSpeed(268.9, 1, 2, 'translational', 1, 856.1, True, 1e-15, 'phasing'))
+    data, dims = critical_speed_rows(records, amplification_factors=(25.0, math.nan))
     columns = len(CRITICAL_SPEED_COLUMNS)
     assert dims == [('critical_speed', 2, 2 * columns), (','.join(CRITICAL_SPEED_COLUMNS),
                                                          columns, columns)]
+    # The old columns keep their place; participation and AF are appended.
+    assert CRITICAL_SPEED_COLUMNS[:7] == ('speed_rad_s', 'harmonic', 'mode_number',
+                                          'class_code', 'wave_number', 'frequency_hz',
+                                          'suppressed')
+    first = dict(zip(CRITICAL_SPEED_COLUMNS, data[:columns]))
+    assert (first['participation'], first['amplification_factor']) == (0.979, 25.0)
     second = dict(zip(CRITICAL_SPEED_COLUMNS, data[columns:]))
+    assert math.isnan(second.pop('amplification_factor'))
     assert second == {'speed_rad_s': 268.9, 'harmonic': 1.0, 'mode_number': 2.0,
                       'class_code': float(MODE_CLASSES.index('translational')),
-                      'wave_number': 1.0, 'frequency_hz': 856.1, 'suppressed': 1.0}
+                      'wave_number': 1.0, 'frequency_hz': 856.1, 'suppressed': 1.0,
+                      'participation': 1e-15}
     assert critical_speed_rows(())[1][0] == ('critical_speed', 0, 0)
     table = critical_speed_table(records).splitlines()
-    assert len(table) == 3 and table[1].endswith('EXCITED') and table[2].endswith('suppressed')
+    assert len(table) == 3 and table[1].split()[-2:] == ['EXCITED', '0.98']
+    assert table[2].split()[-2:] == ['no:phasing', '1e-15']
 
 
 def test_campbell_data_shapes():

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from planet_gear_ros.core import Parameters
+from planet_gear_ros.core.forced.operating import ForcedOperation
 from planet_gear_ros.core.operation.diagnostics import critical_speed_rows
 from planet_gear_ros.core.operation.resonance import SpeedError
 from planet_gear_ros.core.revision import compute_revision
@@ -27,7 +28,7 @@ pytestmark = pytest.mark.usefixtures('ros')
 OK, WARN, ERROR, STALE = (bytes([level]) for level in range(4))
 RPM = 2.0 * math.pi / 60.0
 WORKED_EXAMPLE = 3000.0 * RPM          # README: ERROR, 1.8 %, harmonic 3 vs mode 13
-COLUMNS = 7
+COLUMNS = 9
 Z_SUN = 20
 
 
@@ -76,7 +77,9 @@ def _expected_level(rows, speed, warn=10.0, error=5.0):
 
 
 def _core_message(**changes):
-    return critical_speed_rows(compute_revision(Parameters(**changes)).operation.critical_speeds)
+    revision = compute_revision(Parameters(**changes))
+    return critical_speed_rows(revision.operation.critical_speeds, None,
+                               ForcedOperation(revision).amplification_factors)
 
 
 def test_critical_speeds_message_is_the_core_rows_and_meets_the_spectrum(start, probe):
@@ -87,9 +90,19 @@ def test_critical_speeds_message_is_the_core_rows_and_meets_the_spectrum(start, 
     assert message.layout.data_offset == 0
     assert [(d.label, d.size, d.stride) for d in message.layout.dim] == dims
     assert dims[1][0] == ('speed_rad_s,harmonic,mode_number,class_code,wave_number,'
-                          'frequency_hz,suppressed')
+                          'frequency_hz,suppressed,participation,amplification_factor')
     np.testing.assert_array_equal(message.data, data)
     rows = _rows(message)
+    # Participation decides "suppressed"; the driven pairs' run-up peaks have the
+    # half-power AF of a single mode, 1 / (2 zeta) = 25 at zeta = 0.02 (within a few
+    # %: neighbours and the mesh force's quasi-static part), NaN past the range.
+    driven = rows[:, 6] == 0.0
+    assert np.all((rows[:, 7] > 1e-3) == driven)
+    factors = rows[driven, 8]
+    resolved = factors[np.isfinite(factors)]
+    assert len(resolved) >= len(factors) - 1 and len(resolved) >= 4
+    np.testing.assert_allclose(resolved, 25.0, rtol=0.03)
+    assert np.all(np.isnan(rows[~driven, 8]))
     # Fixed carrier, sun driven: k f_m = k z_s Ω / 2π meets a natural frequency of
     # the published spectrum, mode_number being its 1-based index.
     frequencies = np.asarray(probe.frequencies[0].data)

@@ -72,16 +72,21 @@ def modes_message(spectrum):
     return array_message(spectrum.modes.ravel().tolist(), [('dof', dofs), ('mode', modes)])
 
 
-def critical_speeds_message(records, stability_limit=None):
+def critical_speeds_message(records, stability_limit=None, amplification_factors=None):
     """
     Float64MultiArray of critical speeds, one row of CRITICAL_SPEED_COLUMNS each.
 
     Dimensions ``critical_speed`` (rows) and the column names joined by
-    commas (7 columns); layout of
+    commas (9 columns: speed_rad_s, harmonic, mode_number, class_code,
+    wave_number, frequency_hz, suppressed, then participation and
+    amplification_factor, appended so that the first seven keep their
+    place); layout of
     :func:`~planet_gear_ros.core.operation.diagnostics.critical_speed_rows`
-    (a last row marks a ``stability_limit``).
+    (a last row marks a ``stability_limit``). ``suppressed`` is 1 where the
+    meshes do not drive the pair; ``amplification_factor`` (one per record,
+    the revision's run-up) NaN where the pair has no peak.
     """
-    data, dims = critical_speed_rows(records, stability_limit)
+    data, dims = critical_speed_rows(records, stability_limit, amplification_factors)
     return array_message(data, [(label, size) for label, size, _ in dims])
 
 

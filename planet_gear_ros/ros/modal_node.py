@@ -46,6 +46,7 @@ from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.recording_policy import RecordingPolicy
 from planet_gear_ros.rerun_output import FileRules, RerunOutput
 from planet_gear_ros.ros.calibration import Calibration
+from planet_gear_ros.ros.forced import forced_operation, LiveSpectrum
 from planet_gear_ros.ros.messages import (create_output_publisher, frequencies_message,
                                           modes_message, sensitivities_message)
 from planet_gear_ros.ros.operation import OperationMonitor
@@ -129,7 +130,9 @@ class ModalNode(Node):
                                       self._policy.directory, self._policy.overwrite,
                                       parameters.rerun_recording_max_mb * 1e6,
                                       parameters.rerun_recording_dir_max_mb * 1e6))
-        self._operation = OperationMonitor(self, submit_point=self._rerun.submit_point)
+        self._live_spectrum = LiveSpectrum(self._frequencies, self._modes)
+        self._operation = OperationMonitor(self, submit_point=self._rerun.submit_point,
+                                           follow_speed=self._live_spectrum.sample)
         self._calibration = Calibration(self, submit_log=self._rerun.submit_log)
         # One publication per accepted request: the set_parameters service
         # applies a request's parameters one by one, each with its own
@@ -309,7 +312,10 @@ class ModalNode(Node):
         self._rerun.submit(revision.number, self._policy.for_sink(p), spectrum,
                            plan=revision.response, operation=revision.operation,
                            sensitivities=revision.sensitivities)
-        self._operation.publish_revision(revision)
+        # After the answer: the run-up of the revision, read per speed sample.
+        forced = forced_operation(revision, self.get_logger().warning)
+        self._live_spectrum.revision(revision)
+        self._operation.publish_revision(revision, forced)
         # Last: the line says the revision reached every output (a shutdown
         # right after it still records it).
         self.get_logger().info(f'revision {revision.number}: spectrum of the '

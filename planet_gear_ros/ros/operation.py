@@ -22,7 +22,16 @@ current revision (:mod:`planet_gear_ros.core.operation`):
   level changes (a raised level clears past ``margin_hysteresis_percent``,
   so a hovering speed does not make it chatter); STALE after
   ``speed_timeout`` without a speed message;
-* publishes the revision's critical speeds, latched, on ``critical_speeds``.
+* publishes the revision's critical speeds, latched, on ``critical_speeds``,
+  with the participation and the amplification factor of each
+  (:func:`~planet_gear_ros.core.operation.diagnostics.critical_speed_rows`).
+
+With the revision's forced response
+(:class:`~planet_gear_ros.core.forced.operating.ForcedOperation`, run-up
+precomputed once) the status names the driven mode, its participation and
+AF, the margin its class needs (API 617 / 613 rotational, API 684 lateral:
+the level follows it) and the dynamic mesh force and dynamic factor at the
+speed, read from the run-up (no solve per sample).
 
 Where ``max_input_speed`` reaches a speed at which the model is unstable
 (``Operation.stability_limit``), everything ends at the last stable speed:
@@ -147,6 +156,9 @@ class OperationMonitor:
         point for Rerun, called at most every :data:`POINT_INTERVAL_S`.
     clock : callable
         Monotonic seconds (staleness, throttling).
+    follow_speed : callable, optional
+        ``follow_speed(speed_rad_s, now_s)`` for every accepted sample (the
+        live spectrum, :class:`~planet_gear_ros.ros.forced.LiveSpectrum`).
 
     Attributes
     ----------
@@ -158,8 +170,10 @@ class OperationMonitor:
 
     """
 
-    def __init__(self, node, submit_point=None, clock=time.monotonic):
+    def __init__(self, node, submit_point=None, clock=time.monotonic, follow_speed=None):
         self._node = node
+        self._follow_speed = follow_speed
+        self._forced = None
         self._submit_point = submit_point
         self._clock = clock
         self._name = f'{node.get_fully_qualified_name().lstrip("/")}: {STATUS_NAME}'
@@ -183,11 +197,17 @@ class OperationMonitor:
 
     # -- per revision -------------------------------------------------------
 
-    def publish_revision(self, revision):
-        """Publish the critical speeds of ``revision``, log them and use its margins from now."""
+    def publish_revision(self, revision, forced=None):
+        """
+        Publish the critical speeds of ``revision``, log them and use its margins from now.
+
+        ``forced``: its :class:`ForcedOperation` (None: no forced response).
+        """
         p, records = revision.parameters, revision.operation.critical_speeds
         limit = revision.operation.stability_limit
-        self._critical.publish(critical_speeds_message(records, limit))
+        self._forced = forced
+        self._critical.publish(critical_speeds_message(
+            records, limit, None if forced is None else forced.amplification_factors))
         self._node.get_logger().info(
             f'revision {revision.number}: {len(records)} critical speeds of harmonics '
             f'1..{p.mesh_harmonics} in [0, {p.max_input_speed:g}] rad/s\n'
@@ -201,8 +221,8 @@ class OperationMonitor:
             # The last speed, read against the new margins (a lower
             # max_input_speed may refuse it now).
             try:
-                self._margin = revision.operation.margins.margin(self._margin.speed,
-                                                                 self._source)
+                self._margin = self._classed(revision.operation.margins.margin(
+                    self._margin.speed, self._source), OK)
             except SpeedError as error:
                 self._margin = None
                 self._refusal, self._refusal_s = error, self._good_s
@@ -246,17 +266,26 @@ class OperationMonitor:
     def _sample(self, speed, source, now):
         try:
             previous = self._margin.level if self._current(now) else OK
-            margin = self._revision.operation.margins.margin(speed, source, previous)
+            margin = self._classed(self._revision.operation.margins.margin(
+                speed, source, previous), previous)
         except SpeedError as error:
             self._refuse(error, now)
             return
         self.accepted += 1
+        if self._follow_speed is not None:
+            self._follow_speed(margin.speed, now)
         self._margin, self._source, self._good_s = margin, source, now
         if self._policy.due(now, self._level(now)):
             self._publish(now)
         if self._submit_point is not None and now - self._point_s >= POINT_INTERVAL_S:
             self._point_s = now
             self._submit_point(time.time(), self._revision.number, margin)
+
+    def _classed(self, margin, previous):
+        """The margin with the level its class needs (API 684 for lateral modes)."""
+        if self._forced is None:
+            return margin
+        return margin._replace(level=self._forced.level(margin, previous))
 
     def _refuse(self, error, now):
         self.refused += 1
@@ -295,6 +324,10 @@ class OperationMonitor:
         at = now if now - last <= self._timeout else last
         status = (resonance_status(self._margin, self._name, hardware_id)
                   if self._current(at) else None)
+        if status is not None and self._forced is not None:
+            status = dataclasses.replace(
+                status, message=f'{status.message}; {self._forced.summary(self._margin)}',
+                values=status.values + self._forced.values(self._margin))
         if self._refused(at):
             status = rejected_status(self._refusal, status, self._name, hardware_id)
         if at != now:

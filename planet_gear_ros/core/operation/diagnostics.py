@@ -23,9 +23,10 @@ LEVEL_NAMES = ('OK', 'WARN', 'ERROR', 'STALE')
 STATUS_NAME = 'resonance margin'
 #: Kinds of instability, in the order of their class_code -1, -2 in critical_speeds.
 INSTABILITY_KINDS = ('divergence', 'flutter')
-#: Columns of one critical speed in the Float64MultiArray (row-major).
+#: Columns of one critical speed in the Float64MultiArray (row-major); new ones are appended.
 CRITICAL_SPEED_COLUMNS = ('speed_rad_s', 'harmonic', 'mode_number', 'class_code',
-                          'wave_number', 'frequency_hz', 'suppressed')
+                          'wave_number', 'frequency_hz', 'suppressed', 'participation',
+                          'amplification_factor')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -70,7 +71,7 @@ def resonance_status(margin, name=STATUS_NAME, hardware_id=''):
         ('separation margin (%)', _number(margin.margin_percent, 4)),
     )
     if margin.harmonic == 0:
-        why = 'at rest' if margin.speed == 0 else 'phasing suppresses every mode in range'
+        why = 'at rest' if margin.speed == 0 else 'the meshes drive no mode in range'
         return Status(OK, name, f'no mesh excitation: {why}', hardware_id, values)
     pair = (f'harmonic {margin.harmonic} at {margin.excitation_hz:.1f} Hz vs mode '
             f'{margin.mode_number} ({margin.mode_class}) at {margin.natural_frequency_hz:.1f} Hz')
@@ -134,7 +135,7 @@ def is_stale(now_s, last_speed_s, timeout_s):
     return last_speed_s is None or now_s - last_speed_s > timeout_s
 
 
-def critical_speed_rows(records, stability_limit=None):
+def critical_speed_rows(records, stability_limit=None, amplification_factors=None):
     """
     Flatten critical speeds for std_msgs/Float64MultiArray.
 
@@ -142,25 +143,34 @@ def critical_speed_rows(records, stability_limit=None):
     -------
     data : list of float
         Row-major, one row of :data:`CRITICAL_SPEED_COLUMNS` per record;
-        class_code indexes MODE_CLASSES, suppressed is 0.0 or 1.0. With a
-        ``stability_limit`` (:class:`~.campbell.StabilityLimit`) a last row
-        marks it: its speed, harmonic 0, mode_number 0, class_code -1
-        (divergence) or -2 (flutter), wave_number -1, frequency_hz that of
-        the growing motion (0 for divergence), suppressed 0.
+        class_code indexes MODE_CLASSES, suppressed is 1.0 where the meshes
+        do not drive the pair (else 0.0), participation the pair's share
+        (0..1, :mod:`~planet_gear_ros.core.forced.driven`) and
+        amplification_factor the half-power AF of its run-up peak
+        (``amplification_factors``, one per record; NaN where it has none:
+        not driven, or not resolved). With a ``stability_limit``
+        (:class:`~.campbell.StabilityLimit`) a last row marks it: its speed,
+        harmonic 0, mode_number 0, class_code -1 (divergence) or -2
+        (flutter), wave_number -1, frequency_hz that of the growing motion
+        (0 for divergence), suppressed 0, participation and
+        amplification_factor NaN.
     dims : list of (label, size, stride)
-        For MultiArrayLayout.dim: ('critical_speed', R, 7 R) and
-        ('speed_rad_s,harmonic,...,suppressed', 7, 7); data_offset 0.
+        For MultiArrayLayout.dim: ('critical_speed', R, 9 R) and
+        ('speed_rad_s,harmonic,...,amplification_factor', 9, 9); data_offset 0.
 
     """
     columns = len(CRITICAL_SPEED_COLUMNS)
+    factors = [math.nan] * len(records) if amplification_factors is None else list(
+        amplification_factors)
     data = []
-    for r in records:
+    for r, factor in zip(records, factors):
         data += [r.speed, float(r.harmonic), float(r.mode_number),
                  float(MODE_CLASSES.index(r.mode_class)), float(r.wave_number),
-                 r.frequency_hz, float(r.suppressed)]
+                 r.frequency_hz, float(r.suppressed), float(r.participation), float(factor)]
     if stability_limit is not None:
         data += [stability_limit.speed, 0.0, 0.0, -1.0 - INSTABILITY_KINDS.index(
-            stability_limit.kind), -1.0, stability_limit.frequency_hz, 0.0]
+            stability_limit.kind), -1.0, stability_limit.frequency_hz, 0.0, math.nan,
+            math.nan]
     rows = len(data) // columns
     return data, [('critical_speed', rows, rows * columns),
                   (','.join(CRITICAL_SPEED_COLUMNS), columns, columns)]

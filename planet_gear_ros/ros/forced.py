@@ -1,0 +1,98 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+The forced response and the spectrum at the live speed, on ROS.
+
+* :func:`forced_operation` precomputes a revision's run-up
+  (:class:`~planet_gear_ros.core.forced.operating.ForcedOperation`) once,
+  after the node answered the parameter request; the resonance status then
+  reads it per speed (a lookup, no solve).
+* :class:`LiveSpectrum`: for a formulation whose spectrum depends on the
+  carrier speed (Lin & Parker), the live input speed Ω also drives the
+  published spectrum. The carrier turns at Ω_c = (Ω_c / Ω) Ω (Willis; held
+  ring, sun driven: Ω_c = Ω z_s / (z_s + z_r)); Ω_c is snapped to the
+  nearest carrier speed of the revision's Campbell grid, and the spectrum
+  there (one eigensolve) is published on ``eigenfrequencies`` and
+  ``mode_shapes`` when the grid speed changes, at most every
+  :data:`SPECTRUM_INTERVAL_S`. The ``carrier_speed`` parameter only sets
+  the spectrum a revision is published with, before any speed arrives.
+"""
+
+import bisect
+import math
+
+from planet_gear_ros.core.forced.operating import ForcedOperation
+from planet_gear_ros.core.gyroscopic import spectrum_at_speed, speed_problem
+from planet_gear_ros.core.schema import ParameterError
+from planet_gear_ros.ros.messages import frequencies_message, modes_message
+
+#: The live spectrum is published at most this often (s): 2 Hz.
+SPECTRUM_INTERVAL_S = 0.5
+
+
+def forced_operation(revision, warn):
+    """
+    Return the :class:`ForcedOperation` of ``revision``, or None after ``warn(reason)``.
+
+    A revision without a forced response (modal_damping_ratio 0, a
+    formulation without mesh deflections) keeps its margins; the status
+    then carries no mesh force.
+    """
+    try:
+        return ForcedOperation(revision)
+    except (ParameterError, NotImplementedError) as error:
+        warn(f'revision {revision.number}: no forced response in the status: {error}')
+        return None
+
+
+class LiveSpectrum:
+    """
+    Publish the spectrum at the live carrier speed (speed-dependent formulations only).
+
+    Parameters
+    ----------
+    frequencies, modes : Publisher
+        The node's ``eigenfrequencies`` and ``mode_shapes`` publishers.
+
+    Attributes
+    ----------
+    published : int
+        Spectra published at a live speed.
+    carrier_speed : float or None
+        Ω_c in rad/s of the last one.
+
+    """
+
+    def __init__(self, frequencies, modes):
+        self._frequencies, self._modes = frequencies, modes
+        self._speeds = None
+        self.published = 0
+        self.carrier_speed = None
+        self._last_s = -math.inf
+
+    def revision(self, revision):
+        """Follow ``revision``: its grid of speeds, or none (a speed-independent spectrum)."""
+        campbell = revision.operation.campbell
+        self._speeds = None
+        self.carrier_speed = None
+        if campbell.speed_dependent:
+            self._ratio = revision.operation.gearing.ratios.carrier
+            self._speeds = campbell.speeds_rad_s.tolist()
+            self._parameters = revision.parameters
+            self._problem = speed_problem(revision.parameters)
+
+    def sample(self, speed, now_s):
+        """Use an accepted input speed ``speed`` (rad/s) at monotonic ``now_s``."""
+        speeds = self._speeds
+        if speeds is None or now_s - self._last_s < SPECTRUM_INTERVAL_S:
+            return
+        i = min(max(bisect.bisect_left(speeds, speed), 1), len(speeds) - 1)
+        nearest = speeds[i] if speeds[i] - speed < speed - speeds[i - 1] else speeds[i - 1]
+        carrier = self._ratio * nearest
+        if carrier == self.carrier_speed:
+            return
+        spectrum = spectrum_at_speed(self._parameters, carrier, self._problem)
+        self._frequencies.publish(frequencies_message(spectrum))
+        self._modes.publish(modes_message(spectrum))
+        self.carrier_speed, self._last_s = carrier, now_s
+        self.published += 1
