@@ -6,7 +6,8 @@ The one definition of an *excited* critical speed: the meshes drive the mode.
 A (harmonic l, mode j) pair is driven where the modal participation
 (:mod:`.participation`) of the sun meshes or of the ring meshes, each with a
 unit transmission error at every planet (their phases from the planet
-positions, Parker & Lin 2004), on the mode's cluster exceeds
+positions, Parker & Lin 2004), on the mode's cluster (its members of the
+mode's wave number) exceeds
 EXCITED_FRACTION: the mesh *can* drive it, whatever TE amplitudes are set
 (those say how strongly, :mod:`.runup`). The phasing rule l z ≡ ±k (mod N)
 (:class:`~planet_gear_ros.core.operation.gearing.Phasing`) stays the
@@ -51,7 +52,8 @@ class DrivenPairs:
         Mesh harmonics l, 1..K.
     share : ndarray, shape (K, rows, n)
         Participation: the larger of the sun meshes' and the ring meshes'
-        cluster share (unit TE) on each mode, 0..1.
+        share (unit TE) on each mode's cluster members of its wave number,
+        0..1.
     phasing : Phasing
         The rule that explains the zeros of whole classes.
 
@@ -77,8 +79,28 @@ class DrivenPairs:
         return 'mesh' if bool(self.phasing.excited(harmonic, wave_number)) else 'phasing'
 
 
+def _groups(spectrum):
+    """Indices of each cluster's modes of one wave number (the whole cluster where unknown)."""
+    waves = np.asarray(spectrum.wave_numbers)
+    for cluster in spectrum.clusters:
+        indices = np.asarray(cluster.indices)
+        if np.all(waves[indices] >= 0):
+            for wave in np.unique(waves[indices]):
+                yield indices[waves[indices] == wave]
+        else:
+            yield indices
+
+
 def _mesh_shares(spectrum, excitation, gyroscopic=None):
-    """Per mode, the larger cluster share of the sun meshes alone and the ring meshes alone."""
+    """
+    Per mode, the larger share of the sun meshes alone and the ring meshes alone.
+
+    The share of a mode is that of its cluster's modes of the same wave number
+    (the projection onto that symmetry subspace of the eigenspace, which does
+    not depend on the basis the solver chose): a cluster of coincident
+    frequencies may hold modes of several wave numbers (the paper's 1779 Hz
+    one), and a harmonic can drive one of them and not the others.
+    """
     shares = []
     for mesh in (0, 1):
         alone = np.zeros_like(excitation.forces)
@@ -86,8 +108,8 @@ def _mesh_shares(spectrum, excitation, gyroscopic=None):
         part = participation(spectrum, dataclasses.replace(excitation, forces=alone),
                              gyroscopic)
         per_mode = np.zeros(part.share.shape)
-        for c, cluster in enumerate(part.clusters):
-            per_mode[:, cluster.indices] = part.cluster_share[:, c][:, None]
+        for indices in _groups(spectrum):
+            per_mode[:, indices] = np.sqrt((part.share[:, indices] ** 2).sum(axis=1))[:, None]
         shares.append(per_mode)
     return np.maximum(*shares)
 
