@@ -115,7 +115,8 @@ def test_messages_table_and_status_carry_the_limit(unstable):
     records = operation.critical_speeds
     data, dims = critical_speed_rows(records, limit)
     assert dims[0][1] == len(records) + 1
-    assert data[-7:] == [limit.speed, 0.0, 0.0, -2.0, -1.0, limit.frequency_hz, 0.0]
+    assert data[-9:-2] == [limit.speed, 0.0, 0.0, -2.0, -1.0, limit.frequency_hz, 0.0]
+    assert all(math.isnan(v) for v in data[-2:])   # participation, AF: none
     assert critical_speed_table(records, limit).splitlines()[-1].split()[2:4] == [
         'UNSTABLE:', 'flutter,']
     values = dict(stability_values(limit))
