@@ -51,10 +51,11 @@ import os
 import sys
 
 from planet_gear_ros import cli_design, cli_forced
+from planet_gear_ros.core.forced.operating import forced_operation
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LEVEL_NAMES,
                                                         resonance_status)
-from planet_gear_ros.core.operation.resonance import SpeedError
+from planet_gear_ros.core.operation.resonance import OK, SpeedError
 from planet_gear_ros.core.parameters import Parameters, specs_of
 from planet_gear_ros.core.gyroscopic import (carrier_speed, spectrum_at_speed,
                                              unconstrained_frequencies)
@@ -154,8 +155,14 @@ def _campbell(parameters, arguments):
         from planet_gear_ros.rerun_output.campbell import record_campbell
         record_campbell(operation, arguments.out)
     if arguments.speed is not None:
-        status = resonance_status(_speed_rad_s(arguments.speed, operation),
-                                  hardware_id=parameters.diagnostic_hardware_id or NODE)
+        margin = _speed_rad_s(arguments.speed, operation)
+        forced = forced_operation(revision, lambda text: print(f'warning: {text}',
+                                                               file=sys.stderr))
+        if forced is not None:
+            margin = forced.classed(margin, OK)
+        status = resonance_status(margin, hardware_id=parameters.diagnostic_hardware_id or NODE)
+        if forced is not None:
+            status = forced.annotate(status, margin)
         if arguments.json:
             print(json.dumps({'level': status.level, 'level_name': LEVEL_NAMES[status.level],
                               'name': status.name, 'message': status.message,

@@ -3,10 +3,9 @@
 """
 The forced response and the spectrum at the live speed, on ROS.
 
-* :func:`forced_operation` precomputes a revision's run-up
-  (:class:`~planet_gear_ros.core.forced.operating.ForcedOperation`) once,
-  after the node answered the parameter request; the resonance status then
-  reads it per speed (a lookup, no solve).
+* The node precomputes a revision's run-up once, after it answered the
+  parameter request (:func:`~planet_gear_ros.core.forced.operating.forced_operation`);
+  the resonance status then reads it per speed (a lookup, no solve).
 * :class:`LiveSpectrum`: for a formulation whose spectrum depends on the
   carrier speed (Lin & Parker), the live input speed Ω also drives the
   published spectrum. The carrier turns at Ω_c = (Ω_c / Ω) Ω (Willis; held
@@ -21,28 +20,11 @@ The forced response and the spectrum at the live speed, on ROS.
 import bisect
 import math
 
-from planet_gear_ros.core.forced.operating import ForcedOperation
 from planet_gear_ros.core.gyroscopic import spectrum_at_speed, speed_problem
-from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.ros.messages import frequencies_message, modes_message
 
 #: The live spectrum is published at most this often (s): 2 Hz.
 SPECTRUM_INTERVAL_S = 0.5
-
-
-def forced_operation(revision, warn):
-    """
-    Return the :class:`ForcedOperation` of ``revision``, or None after ``warn(reason)``.
-
-    A revision without a forced response (modal_damping_ratio 0, a
-    formulation without mesh deflections) keeps its margins; the status
-    then carries no mesh force.
-    """
-    try:
-        return ForcedOperation(revision)
-    except (ParameterError, NotImplementedError) as error:
-        warn(f'revision {revision.number}: no forced response in the status: {error}')
-        return None
 
 
 class LiveSpectrum:

@@ -36,6 +36,7 @@ against read-only startup parameters (README, Security).
 import dataclasses
 import sys
 
+from planet_gear_ros.core.forced.operating import forced_operation
 from planet_gear_ros.core.parameters import (complete_coupled, is_ros_node_parameter,
                                              Parameters, specs_of, unknown_rule)
 from planet_gear_ros.core.params_file import (load_ros_yaml, read_params_file,
@@ -46,7 +47,7 @@ from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.recording_policy import RecordingPolicy
 from planet_gear_ros.rerun_output import FileRules, RerunOutput
 from planet_gear_ros.ros.calibration import Calibration
-from planet_gear_ros.ros.forced import forced_operation, LiveSpectrum
+from planet_gear_ros.ros.forced import LiveSpectrum
 from planet_gear_ros.ros.messages import (create_output_publisher, frequencies_message,
                                           modes_message, sensitivities_message)
 from planet_gear_ros.ros.operation import OperationMonitor

@@ -283,9 +283,7 @@ class OperationMonitor:
 
     def _classed(self, margin, previous):
         """The margin with the level its class needs (API 684 for lateral modes)."""
-        if self._forced is None:
-            return margin
-        return margin._replace(level=self._forced.level(margin, previous))
+        return margin if self._forced is None else self._forced.classed(margin, previous)
 
     def _refuse(self, error, now):
         self.refused += 1
@@ -325,9 +323,7 @@ class OperationMonitor:
         status = (resonance_status(self._margin, self._name, hardware_id)
                   if self._current(at) else None)
         if status is not None and self._forced is not None:
-            status = dataclasses.replace(
-                status, message=f'{status.message}; {self._forced.summary(self._margin)}',
-                values=status.values + self._forced.values(self._margin))
+            status = self._forced.annotate(status, self._margin)
         if self._refused(at):
             status = rejected_status(self._refusal, status, self._name, hardware_id)
         if at != now:

@@ -20,6 +20,7 @@ their peak, which is the WARN threshold, and the ERROR threshold scales
 with it as ``margin_error_percent`` does with ``margin_warn_percent``.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -28,6 +29,7 @@ from planet_gear_ros.core.forced.runup import find_peaks, required_margin_percen
 from planet_gear_ros.core.forced.steady import ForcedModel
 from planet_gear_ros.core.operation.gearing import TWO_PI
 from planet_gear_ros.core.operation.resonance import margin_level
+from planet_gear_ros.core.schema import ParameterError
 
 #: A peak belongs to a critical speed of its harmonic within this relative speed.
 PEAK_MATCH = 0.05
@@ -114,13 +116,23 @@ class ForcedOperation:
         return margin_level(margin.margin_percent, warn, error, previous,
                             self.hysteresis_percent)
 
+    def classed(self, margin, previous):
+        """Return ``margin`` with the :meth:`level` of its class."""
+        return margin._replace(level=self.level(margin, previous))
+
+    def annotate(self, status, margin):
+        """Return the :class:`~..operation.diagnostics.Status` of ``margin`` with the forced figures."""
+        return dataclasses.replace(status, message=f'{status.message}; {self.summary(margin)}',
+                                   values=status.values + self.values(margin))
+
     def values(self, margin):
         """
         Key-values of the status at ``margin``'s speed: the driven mode, force and K_v.
 
         From :meth:`RunUp.at <.runup.RunUp.at>` (an interpolation): the
-        largest dynamic mesh force amplitude of the margin's harmonic and of
-        any harmonic, the mesh it is on, the largest dynamic factor K_v and
+        largest dynamic mesh force amplitude of the margin's harmonic, the
+        largest sum of the harmonics' amplitudes (a bound of the dynamic
+        force) and the mesh it is on, the largest dynamic factor K_v and
         load factor over the meshes; the pair's participation, AF and the
         margin it needs.
         """
@@ -143,23 +155,42 @@ class ForcedOperation:
                            _number(float(live.mesh_force[k].max()))))
         total = live.mesh_force.sum(axis=0)
         worst = int(np.argmax(total))
-        values += [('dynamic mesh force, all harmonics (N)', _number(float(total[worst]))),
+        values += [('dynamic mesh force, sum of harmonics (N)', _number(float(total[worst]))),
                    ('mesh of the largest dynamic force', labels[worst]),
                    ('dynamic factor K_v', _number(_largest(live.dynamic_factor), 4)),
                    ('load factor', _number(_largest(live.load_factor), 4))]
         return tuple(values)
 
     def summary(self, margin):
-        """One clause for the status message: mesh force and K_v at the speed."""
+        """One clause for the status message: the harmonic's mesh force and K_v at the speed."""
         live = self.run.at(margin.speed)
-        return (f'dynamic mesh force up to {float(live.mesh_force.sum(axis=0).max()):.4g} N, '
-                f'K_v {_largest(live.dynamic_factor):.4g}')
+        factor = f'K_v {_largest(live.dynamic_factor):.4g}'
+        if not margin.harmonic:
+            return factor
+        k = list(self.run.harmonics).index(margin.harmonic)
+        return (f'dynamic mesh force {float(live.mesh_force[k].max()):.4g} N at harmonic '
+                f'{margin.harmonic}, {factor}')
 
     def peak_rows(self):
         """Per peak (speed rpm, harmonic, mode, class, f Hz, force N, AF) for the log."""
         return [(peak.speed * 60.0 / TWO_PI, peak.harmonic, peak.mode_number, peak.mode_class,
                  peak.natural_frequency_hz, peak.max_mesh_force_n, peak.amplification_factor)
                 for peak in self.peaks]
+
+
+def forced_operation(revision, warn):
+    """
+    Return the :class:`ForcedOperation` of ``revision``, or None after ``warn(reason)``.
+
+    A revision without a forced response (modal_damping_ratio 0, a
+    formulation without mesh deflections) keeps its margins; its status
+    then carries no mesh force.
+    """
+    try:
+        return ForcedOperation(revision)
+    except (ParameterError, NotImplementedError) as error:
+        warn(f'revision {revision.number}: no forced response in the status: {error}')
+        return None
 
 
 def _largest(array):
