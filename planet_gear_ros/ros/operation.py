@@ -282,7 +282,7 @@ class OperationMonitor:
             self._submit_point(time.time(), self._revision.number, margin)
 
     def _classed(self, margin, previous):
-        """The margin with the level its class needs (API 684 for lateral modes)."""
+        """Return the margin with the level its class needs (API 684 for lateral modes)."""
         return margin if self._forced is None else self._forced.classed(margin, previous)
 
     def _refuse(self, error, now):

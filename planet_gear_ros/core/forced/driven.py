@@ -80,7 +80,7 @@ class DrivenPairs:
 
 
 def _groups(spectrum):
-    """Indices of each cluster's modes of one wave number (the whole cluster where unknown)."""
+    """Yield the indices of each cluster's modes of one wave number (all where unknown)."""
     waves = np.asarray(spectrum.wave_numbers)
     for cluster in spectrum.clusters:
         indices = np.asarray(cluster.indices)

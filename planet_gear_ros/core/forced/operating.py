@@ -121,7 +121,7 @@ class ForcedOperation:
         return margin._replace(level=self.level(margin, previous))
 
     def annotate(self, status, margin):
-        """Return the :class:`~..operation.diagnostics.Status` of ``margin`` with the forced figures."""
+        """Return ``status`` (a Status of ``margin``) with the forced figures added."""
         return dataclasses.replace(status, message=f'{status.message}; {self.summary(margin)}',
                                    values=status.values + self.values(margin))
 
