@@ -153,7 +153,10 @@ def _campbell(parameters, arguments):
         print(f'warning: {warning}', file=sys.stderr)
     if arguments.out:
         from planet_gear_ros.rerun_output.campbell import record_campbell
-        record_campbell(operation, arguments.out)
+        forced = forced_operation(revision, lambda text: print(f'warning: {text}',
+                                                               file=sys.stderr))
+        record_campbell(operation, arguments.out,
+                        None if forced is None else forced.critical_amplitudes())
     if arguments.speed is not None:
         margin = _speed_rad_s(arguments.speed, operation)
         forced = forced_operation(revision, lambda text: print(f'warning: {text}',

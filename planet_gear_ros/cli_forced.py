@@ -42,6 +42,8 @@ def add_commands(commands, common):
                                 help='order curves, resonance peaks, amplification factors')
     runup.add_argument('--json', action='store_true', help='print JSON instead of a table')
     runup.add_argument('--out', metavar='FILE.csv', help='write the order curves as CSV')
+    runup.add_argument('--rerun', metavar='FILE.rrd',
+                       help='write the order curves as a Rerun recording')
     runup.add_argument('--speeds', metavar='COUNT', default='1000',
                        help='speeds on [0, max_input_speed] (default 1000)')
 
@@ -164,7 +166,7 @@ def _write_csv(path, run):
 
 
 def runup(parameters, arguments):
-    """Print the run-up's peaks (table or JSON); ``--out`` writes its order curves."""
+    """Print the run-up's peaks (table or JSON); ``--out``, ``--rerun`` write its order curves."""
     try:
         count = int(arguments.speeds)
     except ValueError:
@@ -176,6 +178,9 @@ def runup(parameters, arguments):
     peaks = find_peaks(forced, run)
     if arguments.out:
         _write_csv(arguments.out, run)
+    if arguments.rerun:
+        from planet_gear_ros.rerun_output.order_curves import record_runup
+        record_runup(run, peaks, arguments.rerun)
     if arguments.json:
         print(json.dumps({
             'speeds_rpm': (run.speeds * RPM_PER_RAD_S).tolist(),

@@ -156,3 +156,23 @@ def test_speed_dependent_diagram_names_the_modes_at_rest(tmp_path):
     np.testing.assert_array_equal(modes, operation.campbell.frequencies_hz)
     assert read_static(path, 'campbell/modes', 'SeriesLines:names') == [
         'mode 01 (translational at rest)', 'mode 02 (translational at rest)']
+
+
+def test_cli_campbell_out_sizes_the_excited_markers_by_the_mesh_force(tmp_path, revision):
+    from planet_gear_ros.core.forced.steady import ForcedModel
+    from planet_gear_ros.rerun_output.campbell import MAX_MARKER, MIN_MARKER
+    path = tmp_path / 'campbell.rrd'
+    run = _cli('--out', str(path))
+    assert run.returncode == 0, run.stderr
+    sizes = [v[0] for _, v in read_rows(path, 'campbell/critical/excited',
+                                        'SeriesPoints:marker_sizes',
+                                        timeline='input_speed_rpm')]
+    excited = [r for r in revision.operation.critical_speeds if not r.suppressed]
+    assert len(sizes) == len(excited) == 6
+    # The force at each critical speed, by the steady state there (not the run-up).
+    forced = ForcedModel(revision.parameters)
+    force = np.array([np.abs(forced.response(r.speed).mesh_force[r.harmonic - 1]).max()
+                      for r in excited])
+    expected = MIN_MARKER + (MAX_MARKER - MIN_MARKER) * np.sqrt(force / force.max())
+    np.testing.assert_allclose(sizes, expected, rtol=2e-2)
+    assert max(sizes) == pytest.approx(MAX_MARKER, rel=1e-6)

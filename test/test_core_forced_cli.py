@@ -104,3 +104,30 @@ def test_readme_shows_the_output_of_its_forced_response_commands(command, tmp_pa
                          env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert run.returncode == 0, run.stderr
     assert run.stdout == shown
+
+
+def test_runup_rerun_records_the_order_curves(tmp_path):
+    from rrd_reader import entity_paths, read_rows, read_scalars
+    path = tmp_path / 'runup.rrd'
+    run = _cli('runup', '--speeds', '200', '--rerun', str(path))
+    assert run.returncode == 0, run.stderr
+    assert {'/order_curves/mesh_force', '/order_curves/peaks', '/order_curves/dynamic_factor',
+            '/order_curves/table'} <= entity_paths(path)
+    parameters = Parameters()
+    forced = ForcedModel(parameters)
+    speeds = np.linspace(0.0, parameters.max_input_speed, 200)
+    expected = run_up(forced, speeds)
+    rpm, curves = read_scalars(path, 'order_curves/mesh_force', timeline='input_speed_rpm')
+    np.testing.assert_array_equal(rpm, np.round(speeds * RPM_PER_RAD_S))
+    np.testing.assert_allclose(curves, expected.mesh_force_rms, rtol=1e-12)
+    peaks = find_peaks(forced, expected)
+    rows = read_rows(path, 'order_curves/peaks', 'Scalars:scalars', timeline='input_speed_rpm')
+    assert [v[0] for _, v in rows] == pytest.approx([p.mesh_force_n for p in peaks], rel=1e-9)
+    (_, text), = read_rows(path, 'order_curves/table', 'TextDocument:text',
+                           timeline='input_speed_rpm')
+    assert text[0].count('| rotational |') == len(peaks)
+
+
+def test_runup_rerun_names_the_option_when_the_file_cannot_be_written(tmp_path):
+    run = _cli('runup', '--speeds', '50', '--rerun', str(tmp_path / 'missing' / 'runup.rrd'))
+    assert run.returncode == 2 and '--rerun' in run.stderr

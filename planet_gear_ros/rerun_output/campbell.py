@@ -23,8 +23,11 @@ Entity layout
 ``campbell/critical/excited``, ``campbell/critical/suppressed``
     ``Scalars``, one row per critical speed at its rpm: the frequency in Hz
     where harmonic and natural frequency meet. A static ``SeriesPoints``
-    draws the excited ones as large red circles and the ones that planet
-    phasing suppresses as small grey crosses.
+    draws the excited ones (the meshes drive them) as red circles and the
+    others as small grey crosses. Given the predicted dynamic mesh force at
+    each critical speed (``amplitudes``), an excited circle's size grows
+    with it: MIN_MARKER to MAX_MARKER by the square root of its share of the
+    largest (its area by the force).
 ``campbell/table``
     Markdown ``TextDocument``: every critical speed (rad/s, rpm, harmonic,
     mode, class, wave number, frequency, phasing) and the gearing.
@@ -42,6 +45,8 @@ CLASS_COLORS = {'rotational': (40, 90, 200, 255), 'translational': (40, 150, 70,
 HARMONIC_COLOR = (60, 60, 60, 255)
 EXCITED_COLOR = (220, 30, 30, 255)
 SUPPRESSED_COLOR = (150, 150, 150, 255)
+#: Marker sizes of excited critical speeds sized by their mesh force.
+MIN_MARKER, MAX_MARKER = 3.0, 14.0
 
 
 def blueprint():
@@ -87,14 +92,16 @@ def critical_markdown(revision, operation):
              f'teeth sun {g.sun_teeth}, planet {g.planet_teeth}, ring {g.ring_teeth}', '',
              'Diagram: natural frequencies in the colour of their class (blue rotational, '
              'green translational, orange planet, grey mixed), harmonics k x f_m dark grey, '
-             'critical speeds red circles (excited) and grey crosses (suppressed by phasing), '
+             'critical speeds red circles (excited: driven by the meshes) and grey crosses '
+             '(not driven), '
              'the operating point a black diamond; a name shows on hover.', '',
-             '| rad/s | rpm | harmonic | mode | class | k | f / Hz | phasing |',
+             '| rad/s | rpm | harmonic | mode | class | k | f / Hz | driven |',
              '|---:|---:|---:|---:|:---|---:|---:|:---|']
     for r in operation.critical_speeds:
         lines.append(f'| {r.speed:.2f} | {r.speed * RPM_PER_RAD_S:.0f} | {r.harmonic} | '
                      f'{r.mode_number} | {r.mode_class} | {r.wave_number} | '
-                     f'{r.frequency_hz:.2f} | {"suppressed" if r.suppressed else "EXCITED"} |')
+                     f'{r.frequency_hz:.2f} | '
+                     f'{"no: " + (r.reason or "phasing") if r.suppressed else "EXCITED"} |')
     return '\n'.join(lines) + '\n'
 
 
@@ -103,7 +110,15 @@ def _indexes(rr, rpm, revision):
             rr.TimeColumn('revision', sequence=np.full(len(rpm), revision, np.int64))]
 
 
-def log_campbell(rr, stream, revision, operation, table_times=()):
+def marker_sizes(amplitudes):
+    """Return marker sizes for mesh force ``amplitudes`` (N): area by force, largest MAX_MARKER."""
+    amplitudes = np.asarray(amplitudes, dtype=float)
+    top = amplitudes.max() if amplitudes.size else 0.0
+    share = np.sqrt(amplitudes / top) if top > 0 else np.zeros(amplitudes.shape)
+    return MIN_MARKER + (MAX_MARKER - MIN_MARKER) * share
+
+
+def log_campbell(rr, stream, revision, operation, table_times=(), amplitudes=None):
     """
     Log the Campbell diagram of ``operation`` as ``revision`` to ``stream``.
 
@@ -121,6 +136,11 @@ def log_campbell(rr, stream, revision, operation, table_times=()):
         Further times of the table's row (one value each), so that it also
         shows on those timelines (the node's: ``sim_time`` 0 and the
         ``wall_time`` it was logged at).
+    amplitudes : sequence of float, optional
+        Per critical speed the predicted dynamic mesh force in N
+        (:meth:`ForcedOperation.critical_amplitudes
+        <planet_gear_ros.core.forced.operating.ForcedOperation.critical_amplitudes>`):
+        sizes the excited markers.
 
     """
     campbell = operation.campbell
@@ -142,18 +162,23 @@ def log_campbell(rr, stream, revision, operation, table_times=()):
                         columns=rr.Scalars.columns(scalars=lines))
     styles = {'excited': (EXCITED_COLOR, 'circle', 8.0, 'critical speed, excited'),
               'suppressed': (SUPPRESSED_COLOR, 'cross', 5.0,
-                             'critical speed, suppressed by phasing')}
+                             'critical speed, not driven by the meshes')}
     for kind, (color, marker, size, name) in styles.items():
-        records = [r for r in operation.critical_speeds if r.suppressed == (kind == 'suppressed')]
+        chosen = [i for i, r in enumerate(operation.critical_speeds)
+                  if r.suppressed == (kind == 'suppressed')]
+        records = [operation.critical_speeds[i] for i in chosen]
         entity = f'campbell/critical/{kind}'
         stream.log(entity, rr.SeriesPoints(colors=color, markers=marker, marker_sizes=size,
                                            names=name), static=True)
         if records:
+            columns = list(rr.Scalars.columns(scalars=[r.frequency_hz for r in records]))
+            if amplitudes is not None and kind == 'excited':
+                columns += list(rr.SeriesPoints.columns(marker_sizes=marker_sizes(
+                    [amplitudes[i] for i in chosen])))
             stream.send_columns(entity,
                                 indexes=_indexes(rr, plotted_rpm([r.speed for r in records]),
                                                  revision),
-                                columns=rr.Scalars.columns(
-                                    scalars=[r.frequency_hz for r in records]))
+                                columns=columns)
     stream.send_columns('campbell/table', indexes=_indexes(rr, rpm[:1], revision)
                         + list(table_times),
                         columns=rr.TextDocument.columns(
@@ -161,9 +186,11 @@ def log_campbell(rr, stream, revision, operation, table_times=()):
                             media_type=[rr.MediaType.MARKDOWN]))
 
 
-def record_campbell(operation, path):
+def record_campbell(operation, path, amplitudes=None):
     """
     Write the Campbell diagram of ``operation`` to a new, finalised recording.
+
+    ``amplitudes`` as for :func:`log_campbell`.
 
     Raises
     ------
@@ -172,4 +199,4 @@ def record_campbell(operation, path):
 
     """
     with recording_file(path, 'campbell', blueprint) as (rr, stream):
-        log_campbell(rr, stream, 0, operation)
+        log_campbell(rr, stream, 0, operation, amplitudes=amplitudes)

@@ -171,6 +171,13 @@ class ForcedOperation:
         return (f'dynamic mesh force {float(live.mesh_force[k].max()):.4g} N at harmonic '
                 f'{margin.harmonic}, {factor}')
 
+    def critical_amplitudes(self):
+        """Per critical speed the largest dynamic mesh force amplitude (N) of its harmonic there."""
+        harmonics = list(self.run.harmonics)
+        return tuple(0.0 if r.suppressed else float(
+            self.run.at(r.speed).mesh_force[harmonics.index(r.harmonic)].max())
+            for r in self.records)
+
     def peak_rows(self):
         """Per peak (speed rpm, harmonic, mode, class, f Hz, force N, AF) for the log."""
         return [(peak.speed * 60.0 / TWO_PI, peak.harmonic, peak.mode_number, peak.mode_class,
