@@ -23,7 +23,7 @@ pytestmark = pytest.mark.usefixtures('ros')
 
 ERROR = bytes([2])
 FAST = 50000.0
-COLUMNS = 7
+COLUMNS = 9
 
 
 @pytest.fixture
@@ -60,7 +60,8 @@ def _values(status):
 def _check_limit(probe, message, limit):
     """Check that critical_speeds' last row marks the limit and a speed beyond it is an ERROR."""
     rows = np.asarray(message.data).reshape(-1, COLUMNS)
-    assert rows[-1].tolist() == [limit.speed, 0.0, 0.0, -2.0, -1.0, limit.frequency_hz, 0.0]
+    assert rows[-1, :7].tolist() == [limit.speed, 0.0, 0.0, -2.0, -1.0, limit.frequency_hz, 0.0]
+    assert np.all(np.isnan(rows[-1, 7:]))     # no participation, no AF
     assert np.all(rows[:-1, 0] <= limit.stable_speed) and np.all(rows[:-1, 1] >= 1)
     beyond = 0.5 * (limit.speed + FAST)
 

@@ -5,7 +5,8 @@ The forced response of one revision in operation: run-up once, lookups per speed
 
 :class:`ForcedOperation` is what a node precomputes per accepted revision
 (after it answered the request): the :class:`~.steady.ForcedModel`, the
-run-up over [0, max_input_speed] (:func:`~.runup.run_up`), its peaks with
+run-up over [0, max_input_speed] (:func:`~.runup.run_up`; up to the last
+stable speed where the range turns unstable), its peaks with
 their half-power amplification factors (:func:`~.runup.find_peaks`) and the
 peak of every driven critical speed. A speed sample then costs a dict
 lookup (the margin a pair needs) and, when a status is built, one
@@ -25,7 +26,8 @@ import math
 
 import numpy as np
 
-from planet_gear_ros.core.forced.runup import find_peaks, required_margin_percent, run_up
+from planet_gear_ros.core.forced.runup import (find_peaks, required_margin_percent, run_up,
+                                               SPEED_COUNT)
 from planet_gear_ros.core.forced.steady import ForcedModel
 from planet_gear_ros.core.operation.gearing import TWO_PI
 from planet_gear_ros.core.operation.resonance import margin_level
@@ -68,7 +70,10 @@ class ForcedOperation:
     def __init__(self, revision):
         p = revision.parameters
         self.forced = ForcedModel(p, revision.spectrum)
-        self.run = run_up(self.forced)
+        limit = revision.operation.stability_limit
+        # Past the first unstable speed the linear model has no steady state.
+        self.run = run_up(self.forced, None if limit is None else np.linspace(
+            0.0, limit.stable_speed, SPEED_COUNT))
         self.peaks = find_peaks(self.forced, self.run)
         self.records = records = revision.operation.critical_speeds
         self.amplification_factors = tuple(self._peak(r).amplification_factor
