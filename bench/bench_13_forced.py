@@ -22,13 +22,21 @@ interleaved rounds:
   forces, without the dynamic factors' extremes over a mesh period); the
   peak search with its half-power refinement (``find_peaks``) and a live
   lookup (``RunUp.at``) beside it.
+* **Node**, per revision: the revision itself (``compute_revision``, with
+  the driven pairs of :mod:`~planet_gear_ros.core.forced.driven`) beside
+  what the node adds after answering (``ForcedOperation``: run-up, peaks,
+  AF per critical speed); per speed sample the margin with its class's
+  level (``MarginTable.margin`` + ``ForcedOperation.classed``) beside the
+  margin alone; per published status the forced key-values (a lookup).
 """
 
 import math
 
 from planet_gear_ros.core import Parameters
+from planet_gear_ros.core.forced.operating import ForcedOperation
 from planet_gear_ros.core.forced.runup import find_peaks, run_up
 from planet_gear_ros.core.forced.steady import direct_amplitudes, ForcedModel
+from planet_gear_ros.core.revision import compute_revision
 
 import timing
 
@@ -64,6 +72,21 @@ def main(results_dir, quick=False):
                                           rounds=2 if quick else 3, per_round=1))
         samples.update(timing.interleaved({'lookup (RunUp.at)': lambda: run.at(SPEED)},
                                           rounds=rounds, per_round=10, number=100))
+        parameters = Parameters(model=model)
+        revision = compute_revision(parameters)
+        operating = ForcedOperation(revision)
+        samples.update(timing.interleaved({
+            'node, per revision: compute_revision': lambda: compute_revision(parameters),
+            'node, per revision: ForcedOperation': lambda: ForcedOperation(revision),
+        }, rounds=2 if quick else 3, per_round=1))
+        margins = revision.operation.margins
+        margin = margins.margin(SPEED)
+        samples.update(timing.interleaved({
+            'node, per sample: margin alone': lambda: margins.margin(SPEED),
+            'node, per sample: margin + class level': lambda: operating.classed(
+                margins.margin(SPEED), 0),
+            'node, per status: forced values': lambda: operating.values(margin),
+        }, rounds=rounds, per_round=10, number=100))
         stats = {name: timing.statistics(values) for name, values in samples.items()}
         modal = stats['modal amplitudes']['median']
         dense = stats['dense complex solve']['median']
@@ -74,6 +97,12 @@ def main(results_dir, quick=False):
             'target_one_speed_us': target_one, 'target_run_up_us': target_run,
             'met_one_speed': modal <= target_one, 'met_run_up': runup <= target_run,
             'carrier_turns': bool(forced.carrier_ratio),
+            'forced_operation_over_revision': (
+                stats['node, per revision: ForcedOperation']['median']
+                / stats['node, per revision: compute_revision']['median']),
+            'sample_with_class_over_margin': (
+                stats['node, per sample: margin + class level']['median']
+                / stats['node, per sample: margin alone']['median']),
         }
         for name, s in stats.items():
             rows.append((f'{model}: {name}', s['median'], s['p10'], s['p90']))
@@ -81,7 +110,10 @@ def main(results_dir, quick=False):
             f'{model}: modal amplitudes {modal:.3g} µs (target <= {target_one:g}: '
             f'{"met" if modal <= target_one else "NOT met"}), {dense / modal:.3g} x faster than '
             f'the dense solve; run-up {runup / 1e3:.3g} ms (target <= {target_run / 1e3:g} ms: '
-            f'{"met" if runup <= target_run else "NOT met"})')
+            f'{"met" if runup <= target_run else "NOT met"}); node: ForcedOperation '
+            f'{result[model]["forced_operation_over_revision"]:.3g} x a revision, a sample with '
+            f'the class rule {result[model]["sample_with_class_over_margin"]:.3g} x the margin '
+            'alone')
     result['table'] = '\n'.join([timing.table(['candidate', 'median µs', 'p10', 'p90'], rows)]
                                 + verdicts)
     return result
