@@ -27,9 +27,10 @@ import dataclasses
 
 import numpy as np
 
-from planet_gear_ros.core.forced.excitation import mesh_excitation
+from planet_gear_ros.core.forced.excitation import mesh_phases, MeshExcitation
 from planet_gear_ros.core.forced.participation import participation
 from planet_gear_ros.core.gyroscopic import spectrum_at_speed, speed_problem
+from planet_gear_ros.core.operation.gearing import Gearing
 from planet_gear_ros.core.response import EXCITED_FRACTION
 
 #: Why a pair is not driven, as the critical speed tables say it.
@@ -91,9 +92,34 @@ def _groups(spectrum):
             yield indices
 
 
+def unit_excitation(parameters):
+    """
+    Return the :class:`~.excitation.MeshExcitation` of a unit TE at every mesh, one mesh at a time.
+
+    Rows 0..K-1 are harmonics 1..K of the sun meshes alone, rows K..2K-1 those
+    of the ring meshes alone (their phases of :func:`~.excitation.mesh_phases`),
+    so that one :func:`~.participation.participation` gives both.
+    """
+    form = parameters.formulation
+    meshes = form.mesh_deflections(parameters)
+    harmonics = np.arange(1, parameters.mesh_harmonics + 1)
+    sun, ring = mesh_phases(Gearing.from_values(parameters), form.angles_rad(parameters),
+                            harmonics, parameters.ring_mesh_phase)
+    count, k = len(meshes.sun), len(harmonics)
+    forces = np.zeros((2 * k, 2, meshes.sun.shape[1]), complex)
+    forces[:k, 0] = (meshes.sun_stiffness * np.exp(1j * sun)) @ meshes.sun
+    forces[k:, 1] = (meshes.ring_stiffness * np.exp(1j * ring)) @ meshes.ring
+    directions = np.concatenate([meshes.sun, meshes.ring]).astype(float)
+    stiffness = np.concatenate([meshes.sun_stiffness, meshes.ring_stiffness]).astype(float)
+    te = np.concatenate([np.exp(1j * sun), np.exp(1j * ring)], axis=1)
+    labels = tuple(f'{mesh} {n + 1}' for mesh in ('sun', 'ring') for n in range(count))
+    return MeshExcitation(np.concatenate([harmonics, harmonics]), labels, directions,
+                          stiffness, np.concatenate([te, te]), forces, np.zeros(2 * count))
+
+
 def _mesh_shares(spectrum, excitation, gyroscopic=None):
     """
-    Per mode, the larger share of the sun meshes alone and the ring meshes alone.
+    Per harmonic and mode, the larger share of the sun meshes alone and the ring meshes alone.
 
     The share of a mode is that of its cluster's modes of the same wave number
     (the projection onto that symmetry subspace of the eigenspace, which does
@@ -101,17 +127,12 @@ def _mesh_shares(spectrum, excitation, gyroscopic=None):
     frequencies may hold modes of several wave numbers (the paper's 1779 Hz
     one), and a harmonic can drive one of them and not the others.
     """
-    shares = []
-    for mesh in (0, 1):
-        alone = np.zeros_like(excitation.forces)
-        alone[:, mesh] = excitation.forces[:, mesh]
-        part = participation(spectrum, dataclasses.replace(excitation, forces=alone),
-                             gyroscopic)
-        per_mode = np.zeros(part.share.shape)
-        for indices in _groups(spectrum):
-            per_mode[:, indices] = np.sqrt((part.share[:, indices] ** 2).sum(axis=1))[:, None]
-        shares.append(per_mode)
-    return np.maximum(*shares)
+    share = participation(spectrum, excitation, gyroscopic).share        # (2K, n)
+    per_mode = np.zeros(share.shape)
+    for indices in _groups(spectrum):
+        per_mode[:, indices] = np.sqrt((share[:, indices] ** 2).sum(axis=1))[:, None]
+    half = len(per_mode) // 2
+    return np.maximum(per_mode[:half], per_mode[half:])
 
 
 def driven_pairs(parameters, spectrum, phasing, carrier_speeds=None):
@@ -132,8 +153,7 @@ def driven_pairs(parameters, spectrum, phasing, carrier_speeds=None):
 
     """
     harmonics = tuple(range(1, parameters.mesh_harmonics + 1))
-    unit = [1.0] * len(harmonics)
-    excitation = mesh_excitation(parameters.replace(sun_mesh_te_um=unit, ring_mesh_te_um=unit))
+    excitation = unit_excitation(parameters)
     if carrier_speeds is None:
         share = _mesh_shares(spectrum, excitation)[:, None, :]
     else:
