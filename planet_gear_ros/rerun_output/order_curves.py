@@ -89,10 +89,13 @@ def log_order_curves(rr, stream, revision, run, peaks):
     rr : module
         ``rerun``.
     stream : rerun.RecordingStream
+        Where to log.
     revision : int
         The ``revision`` timeline's value.
     run : RunUp
+        The run-up (:func:`~planet_gear_ros.core.forced.runup.run_up`).
     peaks : sequence of Peak
+        Its resonance peaks (:func:`~planet_gear_ros.core.forced.runup.find_peaks`).
 
     """
     rpm = plotted_rpm(run.speeds)

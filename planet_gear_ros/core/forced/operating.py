@@ -177,7 +177,7 @@ class ForcedOperation:
                 f'{margin.harmonic}, {factor}')
 
     def critical_amplitudes(self):
-        """Per critical speed the largest dynamic mesh force amplitude (N) of its harmonic there."""
+        """Return per critical speed the largest mesh force amplitude (N) of its harmonic."""
         harmonics = list(self.run.harmonics)
         return tuple(0.0 if r.suppressed else float(
             self.run.at(r.speed).mesh_force[harmonics.index(r.harmonic)].max())
