@@ -57,10 +57,11 @@ import os
 import sys
 
 from planet_gear_ros import cli_design, cli_forced, cli_measured, cli_sensor
+from planet_gear_ros.core.forced.operating import forced_operation
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_table, LEVEL_NAMES,
                                                         resonance_status)
-from planet_gear_ros.core.operation.resonance import SpeedError
+from planet_gear_ros.core.operation.resonance import OK, SpeedError
 from planet_gear_ros.core.parameters import Parameters, specs_of
 from planet_gear_ros.core.gyroscopic import (carrier_speed, spectrum_at_speed,
                                              unconstrained_frequencies)
@@ -160,10 +161,19 @@ def _campbell(parameters, arguments):
         print(f'warning: {warning}', file=sys.stderr)
     if arguments.out:
         from planet_gear_ros.rerun_output.campbell import record_campbell
-        record_campbell(operation, arguments.out)
+        forced = forced_operation(revision, lambda text: print(f'warning: {text}',
+                                                               file=sys.stderr))
+        record_campbell(operation, arguments.out,
+                        None if forced is None else forced.critical_amplitudes())
     if arguments.speed is not None:
-        status = resonance_status(_speed_rad_s(arguments.speed, operation),
-                                  hardware_id=parameters.diagnostic_hardware_id or NODE)
+        margin = _speed_rad_s(arguments.speed, operation)
+        forced = forced_operation(revision, lambda text: print(f'warning: {text}',
+                                                               file=sys.stderr))
+        if forced is not None:
+            margin = forced.classed(margin, OK)
+        status = resonance_status(margin, hardware_id=parameters.diagnostic_hardware_id or NODE)
+        if forced is not None:
+            status = forced.annotate(status, margin)
         if arguments.json:
             print(json.dumps({'level': status.level, 'level_name': LEVEL_NAMES[status.level],
                               'name': status.name, 'message': status.message,
@@ -179,12 +189,14 @@ def _campbell(parameters, arguments):
     else:
         g, records = operation.gearing, operation.critical_speeds
         excited = sum(not r.suppressed for r in records)
+        phased = sum(r.reason == 'phasing' for r in records)
         top = operation.margins.max_speed * RPM_PER_RAD_S
         print(f'{g.driven} driven, {g.held} held: mesh frequency f_m = '
               f'{g.mesh_hz_per_rad_s:.6g} Hz per rad/s ({g.mesh_hz_per_rad_s / RPM_PER_RAD_S:.6g}'
               f' Hz per rpm); harmonics 1..{parameters.mesh_harmonics}; {len(records)} '
-              f'critical speeds in [0, {top:.0f}] rpm, {excited} excited, '
-              f'{len(records) - excited} suppressed by phasing')
+              f'critical speeds in [0, {top:.0f}] rpm, {excited} excited (driven by the meshes), '
+              f'{len(records) - excited} not: {phased} by phasing, '
+              f'{len(records) - excited - phased} by the mesh geometry')
         print(critical_speed_table(records, operation.stability_limit))
     if operation.stability_limit is not None:
         limit = operation.stability_limit

@@ -26,11 +26,16 @@ Entity layout
     The mesh harmonics k f_m = k c Ω (dark grey lines, cut at the top of the
     plot), named ``1 x f_m``, ... on hover.
 ``campbell/chart/critical/excited``
-    ``Points2D``: red circles at the excited critical speeds; the label
-    (on hover) gives rpm, harmonic, mode and frequency.
+    ``Points2D``: red circles at the excited critical speeds (the meshes
+    drive them); the label (on hover) gives rpm, harmonic, mode and
+    frequency. Given the predicted dynamic mesh force at each critical speed
+    (``amplitudes``), a circle's radius grows with it: MIN_MARKER to
+    MAX_MARKER ui points by the square root of its share of the largest
+    (its area by the force).
 ``campbell/chart/critical/suppressed``
-    ``LineStrips2D``: dark grey crosses where planet phasing suppresses
-    the excitation; labelled the same way.
+    ``LineStrips2D``: dark grey crosses where the meshes do not drive the
+    mode (planet phasing, or a mode the mesh deflections do not see);
+    labelled the same way.
 ``campbell/chart/frame``
     The axes and grid lines.
 ``campbell/chart/labels``
@@ -64,6 +69,8 @@ STROKE_UI = (1.5, 3.5, 5.5, 7.5)
 #: Least vertical distance of two line labels, scene units.
 LABEL_SPACING = 0.3
 CROSS_HALF = 0.09          # scene units
+#: Radii (ui points) of excited critical speeds sized by their mesh force.
+MIN_MARKER, MAX_MARKER = 3.0, 9.0
 
 
 def view(rrb):
@@ -134,14 +141,16 @@ def critical_markdown(revision, operation, chart):
              'Diagram: natural frequencies in the colour of their class (blue rotational, '
              'green translational, orange planet, grey mixed; a multiple frequency as nested '
              'strokes, one per class), harmonics k x f_m dark grey, critical speeds red '
-             'circles (excited) and dark grey crosses (suppressed by phasing), the operating '
-             'point a black dot; hover for names and values.', '',
-             '| rad/s | rpm | harmonic | mode | class | k | f / Hz | phasing |',
+             'circles (excited: driven by the meshes; the larger, the larger the mesh force) '
+             'and dark grey crosses (not driven), the operating point a black dot; hover for '
+             'names and values.', '',
+             '| rad/s | rpm | harmonic | mode | class | k | f / Hz | driven |',
              '|---:|---:|---:|---:|:---|---:|---:|:---|']
     for r in operation.critical_speeds:
         lines.append(f'| {r.speed:.2f} | {r.speed * RPM_PER_RAD_S:.0f} | {r.harmonic} | '
                      f'{r.mode_number} | {r.mode_class} | {r.wave_number} | '
-                     f'{r.frequency_hz:.2f} | {"suppressed" if r.suppressed else "EXCITED"} |')
+                     f'{r.frequency_hz:.2f} | '
+                     f'{"no: " + (r.reason or "phasing") if r.suppressed else "EXCITED"} |')
     lines += ['', f'Lines (frequency axis to {chart.top_hz:g} Hz, above what '
                   f'{max(operation.campbell.harmonics)} x f_m reaches at '
                   f'{chart.top_rpm:.0f} rpm):', '']
@@ -150,7 +159,15 @@ def critical_markdown(revision, operation, chart):
     return '\n'.join(lines) + '\n'
 
 
-def log_campbell(rr, stream, revision, operation):
+def marker_sizes(amplitudes):
+    """Return marker radii for mesh force ``amplitudes`` (N): area by force, largest MAX_MARKER."""
+    amplitudes = np.asarray(amplitudes, dtype=float)
+    top = amplitudes.max() if amplitudes.size else 0.0
+    share = np.sqrt(amplitudes / top) if top > 0 else np.zeros(amplitudes.shape)
+    return MIN_MARKER + (MAX_MARKER - MIN_MARKER) * share
+
+
+def log_campbell(rr, stream, revision, operation, amplitudes=None):
     """
     Log the Campbell diagram of ``operation`` as ``revision`` to ``stream``.
 
@@ -164,6 +181,11 @@ def log_campbell(rr, stream, revision, operation):
         Revision number (the ``revision`` timeline).
     operation : Operation
         :attr:`Revision.operation <planet_gear_ros.core.revision.Revision>`.
+    amplitudes : sequence of float, optional
+        Per critical speed the predicted dynamic mesh force in N
+        (:meth:`ForcedOperation.critical_amplitudes
+        <planet_gear_ros.core.forced.operating.ForcedOperation.critical_amplitudes>`):
+        sizes the excited markers.
 
     """
     chart = campbell_chart(operation.campbell)
@@ -194,11 +216,14 @@ def log_campbell(rr, stream, revision, operation):
                                      labels=[f'{k} x f_m' for k, _ in chart.harmonics],
                                      show_labels=False))
     row('labels', _labels(rr, chart))
-    excited = [r for r in operation.critical_speeds if not r.suppressed]
+    chosen = [i for i, r in enumerate(operation.critical_speeds) if not r.suppressed]
+    excited = [operation.critical_speeds[i] for i in chosen]
     suppressed = [r for r in operation.critical_speeds if r.suppressed]
+    sizes = ([5.0] if amplitudes is None
+             else marker_sizes([amplitudes[i] for i in chosen]).tolist())
     row('critical/excited', rr.Points2D(
         [(r.speed * RPM_PER_RAD_S, -r.frequency_hz) for r in excited],
-        colors=[EXCITED_COLOR], radii=[rr.Radius.ui_points(5.0)],
+        colors=[EXCITED_COLOR], radii=[rr.Radius.ui_points(s) for s in sizes],
         labels=[_critical_label(r) for r in excited], show_labels=False))
     hx, hy = CROSS_HALF / sx, CROSS_HALF / sy
     crosses, cross_labels = [], []
@@ -215,9 +240,11 @@ def log_campbell(rr, stream, revision, operation):
                             media_type=rr.MediaType.MARKDOWN))
 
 
-def record_campbell(operation, path):
+def record_campbell(operation, path, amplitudes=None):
     """
     Write the Campbell diagram of ``operation`` to a new, finalised recording.
+
+    ``amplitudes`` as for :func:`log_campbell`.
 
     Raises
     ------
@@ -226,4 +253,4 @@ def record_campbell(operation, path):
 
     """
     with recording_file(path, 'campbell', blueprint) as (rr, stream):
-        log_campbell(rr, stream, 0, operation)
+        log_campbell(rr, stream, 0, operation, amplitudes=amplitudes)

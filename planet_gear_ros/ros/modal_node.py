@@ -57,6 +57,7 @@ import dataclasses
 import sys
 import time
 
+from planet_gear_ros.core.forced.operating import forced_operation
 from planet_gear_ros.core.parameters import complete_coupled, unknown_rule
 from planet_gear_ros.core.params_file import (load_ros_yaml, read_params_file,
                                               unmatched_file_warning)
@@ -66,6 +67,7 @@ from planet_gear_ros.core.spectrum import UnstableError
 from planet_gear_ros.recording_policy import RecordingPolicy
 from planet_gear_ros.rerun_output import FileRules, RerunOutput
 from planet_gear_ros.ros.calibration import Calibration
+from planet_gear_ros.ros.forced import LiveSpectrum
 from planet_gear_ros.ros.messages import (create_output_publisher, frequencies_message,
                                           modes_message, sensitivities_message)
 from planet_gear_ros.ros.operation import OperationMonitor
@@ -162,8 +164,10 @@ class ModalNode(Node):
                                       parameters.rerun_recording_max_mb * 1e6,
                                       parameters.rerun_recording_dir_max_mb * 1e6))
         self._sensor = VirtualSensor(self, submit_log=self._rerun.submit_log)
+        self._live_spectrum = LiveSpectrum(self._frequencies, self._modes)
         self._operation = OperationMonitor(self, submit_point=self._rerun.submit_point,
-                                           submit_speed=self._sensor.submit_speed)
+                                           submit_speed=self._sensor.submit_speed,
+                                           follow_speed=self._live_spectrum.sample)
         self._calibration = Calibration(self, submit_log=self._rerun.submit_log)
         # One publication per accepted request: the set_parameters service
         # applies a request's parameters one by one, each with its own
@@ -364,7 +368,10 @@ class ModalNode(Node):
         self._rerun.submit(revision.number, self._policy.for_sink(p), spectrum,
                            plan=revision.response, operation=revision.operation,
                            sensitivities=revision.sensitivities)
-        self._operation.publish_revision(revision)
+        # After the answer: the run-up of the revision, read per speed sample.
+        forced = forced_operation(revision, self.get_logger().warning)
+        self._live_spectrum.revision(revision)
+        self._operation.publish_revision(revision, forced)
         logger = self.get_logger()
         if logger.get_effective_level() <= LoggingSeverity.DEBUG:
             logger.debug(f'revision {revision.number}: spectrum\n'
