@@ -86,6 +86,7 @@ from planet_gear_ros.rerun_output.campbell import log_campbell
 from planet_gear_ros.rerun_output.chart import AXIS_COLOR, GRID_COLOR, spectrum_chart
 from planet_gear_ros.rerun_output.columns import one_row
 from planet_gear_ros.rerun_output.drawing import Drawing, NEGLIGIBLE
+from planet_gear_ros.rerun_output.mode_shapes import log_mode_shapes, ModeShapes
 from planet_gear_ros.rerun_output.palette import distinct_colors, shade
 from planet_gear_ros.rerun_output.sensitivity import log_sensitivities
 from planet_gear_ros.rerun_output.tables import (coordinates_markdown, mode_names,
@@ -164,6 +165,9 @@ class RevisionLog:
     chunk_samples : int
         Samples per generated chunk, and per logged part after the first:
         a newer revision waits for at most one part of this one.
+    at_speed : SpeedSpectrum, optional
+        ``Revision.at_speed``: the mode shapes drawn (:mod:`.mode_shapes`)
+        are its complex modes instead of the modes at rest.
 
     Logging order: :meth:`series_settings` and the first part (flushed at
     once: the first samples on screen), :meth:`header`, the other parts.
@@ -171,7 +175,7 @@ class RevisionLog:
     """
 
     def __init__(self, revision, parameters, spectrum, plan, operation=None,
-                 sensitivities=None, chunk_samples=PART_SAMPLES):
+                 sensitivities=None, chunk_samples=PART_SAMPLES, at_speed=None):
         self.revision = revision
         self.parameters = parameters
         self.spectrum = spectrum
@@ -200,6 +204,8 @@ class RevisionLog:
             negligible = ('translations', 'rotations').index(self.drawing.negligible)
             self.series[negligible].factors[:] = 0.0
         self.mode_colors = distinct_colors(len(spectrum.frequencies_hz))
+        self.shapes = ModeShapes(bodies, at_speed or spectrum, planet_radius,
+                                 self.drawing.line_radius)
 
     @property
     def warnings(self):
@@ -294,6 +300,7 @@ class RevisionLog:
                 one_row(rr, rec, entity, revision,
                         rr.Points2D([label[0]], labels=[label[1]], colors=[colors[0]],
                                     radii=[radius]))
+        log_mode_shapes(rr, rec, revision, self.shapes)
         if self.operation is not None:
             log_campbell(rr, rec, revision, self.operation)
         if self.sensitivities is not None:

@@ -9,6 +9,7 @@ from planet_gear_ros.core.response import response_plan
 from planet_gear_ros.core.revision import compute_revision
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.rerun_output.layout import drawing_extent, RevisionLog
+from planet_gear_ros.rerun_output.mode_shapes import mode_views
 from planet_gear_ros.rerun_output.sinks import (disconnect, FLUSH_TIMEOUT_S, load_rerun,
                                                 new_stream, os_reason, quarantine,
                                                 stalled_reason)
@@ -48,14 +49,16 @@ def record_file(parameters, path, flush_timeout_s=FLUSH_TIMEOUT_S):
     rr = load_rerun()
     stream = new_stream(rr, f'record-{uuid.uuid4().hex[:12]}')
     try:
-        stream.save(os.fspath(path), default_blueprint=blueprint(drawing_extent(parameters)))
+        stream.save(os.fspath(path), default_blueprint=blueprint(
+            drawing_extent(parameters), mode_views(revision.at_speed or revision.spectrum)))
     except RuntimeError as error:
         raise ParameterError('rerun_recording_path',
                              f'cannot write {path}: {os_reason(error)}') from None
     # The record is the sink, which no rerun_* setting says: plan here.
     plan = revision.response or response_plan(parameters, revision.spectrum)
     log = RevisionLog(0, parameters, revision.spectrum, plan,
-                      operation=revision.operation, sensitivities=revision.sensitivities)
+                      operation=revision.operation, sensitivities=revision.sensitivities,
+                      at_speed=revision.at_speed)
     parts = log.parts()
     try:
         log.series_settings(rr, stream)

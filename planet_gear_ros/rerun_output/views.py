@@ -26,11 +26,13 @@ simulated time per second: an 856 Hz mode swings about once a second).
 from planet_gear_ros.rerun_output import campbell, fit, sensitivity
 from planet_gear_ros.rerun_output.chart import BOUNDS
 from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
+from planet_gear_ros.rerun_output.mode_shapes import MODE_PHASE_TIMELINE
 
 PLAYBACK_SPEED = 1e-3
 VIBRATION = 'Vibration'
 OPERATION = 'Operation'
 DESIGN = 'Sensitivities & fit'
+MODES = f'Modes (one period each: play timeline {MODE_PHASE_TIMELINE})'
 
 
 def _spectrum_chart(rrb):
@@ -85,20 +87,34 @@ def _operation(rrb):
         column_shares=[2, 1], name=OPERATION)
 
 
-def blueprint(extent):
+def _modes(rrb, extent, modes):
+    bound = 1.2 * extent
+    bounds = rrb.VisualBounds2D(x_range=[-bound, bound], y_range=[-bound, bound])
+    return rrb.Grid(*[rrb.Spatial2DView(origin=entity, contents=['$origin', '/modes/rest'],
+                                        name=title, visual_bounds=bounds)
+                      for entity, title in modes], name=MODES)
+
+
+def blueprint(extent, modes=()):
     """
-    Lay out the three tabs of the module docstring.
+    Lay out the tabs of the module docstring.
 
     Parameters
     ----------
     extent : float
         Largest drawn radius in m: the drawing shows ±1.2 ``extent``, fixed,
         so that its scale does not change from frame to frame.
+    modes : sequence of (str, str)
+        Entity and view name of every vibrating mode
+        (:func:`.mode_shapes.mode_views`): a view each in the *Modes* tab.
 
     """
     import rerun.blueprint as rrb
+    tabs = [_vibration(rrb, extent)]
+    if modes:
+        tabs.append(_modes(rrb, extent, modes))
     return rrb.Blueprint(
-        rrb.Tabs(_vibration(rrb, extent), _operation(rrb),
+        rrb.Tabs(*tabs, _operation(rrb),
                  # The spectrum beside the heat map: its rows are those modes.
                  rrb.Horizontal(_spectrum_chart(rrb), sensitivity.view(), fit.view(),
                                 column_shares=[1, 2, 1], name=DESIGN), active_tab=0),

@@ -15,6 +15,7 @@ import time
 from planet_gear_ros.core.response import response_plan
 from planet_gear_ros.rerun_output import sinks
 from planet_gear_ros.rerun_output.layout import drawing_extent, RevisionLog
+from planet_gear_ros.rerun_output.mode_shapes import mode_views
 from planet_gear_ros.rerun_output.operating_point import log_operating_point
 from planet_gear_ros.rerun_output.sinks import (failure_message, load_rerun, open_sink,
                                                 quarantine, SETTINGS, stalled_reason,
@@ -184,7 +185,7 @@ class Worker:
                 else:
                     self._process([job])
             return
-        opened = self._configure(jobs[-1].parameters)
+        opened = self._configure(jobs[-1].parameters, jobs[-1].spectrum)
         full = [job for job in jobs if not job.reconfigure]
         if full:
             lead, skipped, kinds = full[-1], full[:-1], set(self._sinks)
@@ -227,7 +228,7 @@ class Worker:
 
     def _header_only(self, job):
         """Configure the sinks of ``job`` and log its header only (a newer one is queued)."""
-        opened = self._configure(job.parameters)
+        opened = self._configure(job.parameters, job.spectrum)
         kinds = opened if job.reconfigure else set(self._sinks)
         if not kinds:
             return
@@ -297,7 +298,7 @@ class Worker:
                 self._flush(sink)
         self._each_sink(log, set(self._sinks))
 
-    def _configure(self, parameters):
+    def _configure(self, parameters, spectrum):
         """Open, close or replace the sinks whose parameters changed; return the opened kinds."""
         opened = set()
         for kind, name in SETTINGS:
@@ -311,15 +312,16 @@ class Worker:
             # While closing only files open (fast), so that queued headers
             # still reach a newly set path; a url may block for seconds.
             if setting and (kind == 'file' or not self._closing_now()):
-                self._open(kind, setting, drawing_extent(parameters))
+                self._open(kind, setting, blueprint(drawing_extent(parameters),
+                                                    mode_views(spectrum)))
                 if kind in self._sinks:
                     opened.add(kind)
         return opened
 
-    def _open(self, kind, setting, extent):
+    def _open(self, kind, setting, layout):
         rr = load_rerun()
         try:
-            sink = open_sink(rr, kind, setting, blueprint(extent), self._recording_id,
+            sink = open_sink(rr, kind, setting, layout, self._recording_id,
                              self._files)
         except SinkError as error:
             self._report(f'{kind}_open', failure_message(kind, setting, str(error)),

@@ -1,0 +1,219 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""
+One mode at a time: every vibrating mode's shape, animated over one period of its own.
+
+A mode φ_k (real at rest, complex at carrier speed) moves the gearbox as
+q(θ) = Re(φ_k e^{iθ}) over its phase θ. Each vibrating mode (f > 0) gets
+the drawing of :mod:`.drawing` at PHASE_STEP_DEG steps of θ (24 frames a
+period) on the timeline MODE_PHASE_TIMELINE (a sequence in degrees), once
+per revision, so that playing or scrubbing that timeline animates every
+mode, each in its own view of the *Modes* tab. Each mode is amplified on
+its own (the drawing's rule: the largest translation a tenth of the planet
+radius, the largest rotation 30°): a mode shape has no absolute size.
+
+The size is bounded by what Rerun charges per entity and per view (a
+chunk costs ~3 kB and a view ~5 kB, whatever they hold): a mode is one
+entity of one chunk. What moves is the rotation mark of every body (its
+radius to the rim, the ring's tick, the carrier's arms), displaced and
+turned, over the pitch circles at rest (one shared static entity). The
+same rows carry ``sim_time`` 0, the ``revision`` and the ``wall_time`` they
+were logged at, in an order that puts the phase of the largest motion
+last: on those timelines a mode's view shows its shape at that extreme,
+from its revision on, as the header shows (:func:`.columns.one_row`).
+
+Entities
+--------
+``modes/rest``
+    Static ``LineStrips2D``: every pitch circle at rest, grey (latest revision).
+``modes/NN``
+    ``LineStrips2D`` of the marks of mode NN (01 = the lowest frequency,
+    the rigid mode is not drawn), one row per phase.
+"""
+
+import time
+
+import numpy as np
+
+from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
+from planet_gear_ros.rerun_output.drawing import Drawing
+
+MODE_PHASE_TIMELINE = 'mode_phase_deg'
+PHASE_STEP_DEG = 15
+PHASES_DEG = np.arange(0, 360, PHASE_STEP_DEG)
+REST_COLOR = (190, 190, 190)
+
+
+def mode_entity(number):
+    """Entity of mode ``number`` (1-based): ``modes/05``."""
+    return f'modes/{number:02d}'
+
+
+def vibrating(spectrum):
+    """Return the indices of the modes that vibrate (f > 0; not rigid, not constrained out)."""
+    return [i for i, f in enumerate(spectrum.frequencies_hz)
+            if f > 0.0 and spectrum.classes[i] != 'rigid']
+
+
+def mode_title(spectrum, index, whirl=None):
+    """
+    View name of a mode, e.g. ``mode 05: 1779.4 Hz, planet, k = 2``.
+
+    ``whirl`` (``'forward'``/``'backward'``) is added where it is known.
+    """
+    k = int(spectrum.wave_numbers[index])
+    title = f'mode {index + 1:02d}: {spectrum.frequencies_hz[index]:.1f} Hz, ' \
+            f'{spectrum.classes[index]}'
+    if k >= 0:
+        title += f', k = {k}'
+    if whirl:
+        title += f', {whirl} whirl'
+    return title
+
+
+def mode_views(spectrum, whirls=None):
+    """Return (entity, view name) of every vibrating mode of ``spectrum`` (for the blueprint)."""
+    return [(mode_entity(i + 1), mode_title(spectrum, i, whirls[i] if whirls else None))
+            for i in vibrating(spectrum)]
+
+
+def phase_motion(shape, phases_deg=PHASES_DEG):
+    """
+    Return q(θ) = Re(φ e^{iθ}) at ``phases_deg``, shape (F, n).
+
+    Parameters
+    ----------
+    shape : ndarray, shape (n,)
+        The mode φ, real or complex.
+    phases_deg : array_like
+        The phases θ in degrees.
+
+    """
+    turn = np.exp(1j * np.radians(np.asarray(phases_deg, dtype=float)))
+    return np.real(np.asarray(shape)[None, :] * turn[:, None])
+
+
+class _Strips:
+    """Line strips of 2-D points as one Arrow array: ``points`` (P, 2), ``lengths`` per strip."""
+
+    __slots__ = ('points', 'lengths')
+
+    def __init__(self, points, lengths):
+        self.points = points
+        self.lengths = lengths
+
+    def as_arrow_array(self):
+        import pyarrow as pa
+        offsets = np.concatenate([[0], np.cumsum(self.lengths)]).astype(np.int32)
+        flat = pa.FixedSizeListArray.from_arrays(
+            pa.array(np.ascontiguousarray(self.points, np.float32).reshape(-1)), 2)
+        return pa.ListArray.from_arrays(pa.array(offsets), flat)
+
+
+class ModeShapes:
+    """
+    The animated shapes of every vibrating mode of one spectrum.
+
+    Parameters
+    ----------
+    bodies : list of Body
+        From the formulation.
+    spectrum : Spectrum or SpeedSpectrum
+        Its modes (columns of ``modes``) are drawn.
+    planet_radius : float
+        Radius in m: each mode's largest translation is drawn as a tenth of it.
+    line_radius : float
+        Width of the lines in m (the gearbox drawing's).
+
+    """
+
+    def __init__(self, bodies, spectrum, planet_radius, line_radius):
+        self.bodies = list(bodies)
+        self.spectrum = spectrum
+        self.indices = vibrating(spectrum)
+        self.planet_radius = planet_radius
+        self.line_radius = line_radius
+        still = Drawing(self.bodies, np.zeros((1, len(spectrum.frequencies_hz))), 0.0,
+                        planet_radius)
+        self._centres = still.centres
+        outlines = [(strips, colors) for _, strips, colors, _ in still.outlines()]
+        self.rest = [strips[0] + centre for (strips, _), centre in zip(outlines, self._centres)]
+        marks = [(b, strip, color) for b, (strips, colors) in enumerate(outlines)
+                 for strip, color in zip(strips[1:], colors[1:])]
+        rgb = np.array([c for _, _, c in marks], np.uint32)
+        # Packed 0xRRGGBBAA: Rerun takes them without a conversion per colour.
+        self.mark_colors = (rgb[:, 0] << 24) | (rgb[:, 1] << 16) | (rgb[:, 2] << 8) | 0xFF
+        self.mark_lengths = np.array([len(s) for _, s, _ in marks], np.int32)
+        self._owner = np.concatenate([np.full(len(s), b) for b, s, _ in marks])
+        self._points = np.concatenate([s for _, s, _ in marks])
+
+    def marks(self, index):
+        """
+        Return the marks of mode ``index`` at every phase, and the phase of its extreme.
+
+        Returns
+        -------
+        points : ndarray, shape (F, P, 2)
+            The points of every mark (strips of ``mark_lengths`` points), in
+            view coordinates, at each phase of PHASES_DEG.
+        extreme : int
+            Index of the phase where the drawing's displacement (the sum over
+            the bodies of |translation| + r |rotation|) is largest.
+
+        """
+        q = phase_motion(self.spectrum.modes[:, index])
+        drawing = Drawing(self.bodies, q, 0.0, self.planet_radius)
+        translation, quaternion = drawing.motion(q)
+        angle = 2.0 * np.arctan2(quaternion[:, :, 2], quaternion[:, :, 3])
+        radii = np.array([b.radius for b in self.bodies])
+        swing = (np.linalg.norm(translation[:, :, :2] - self._centres, axis=2)
+                 + np.abs(angle) * radii).sum(axis=1)
+        cos, sin = np.cos(angle)[:, self._owner], np.sin(angle)[:, self._owner]
+        x, y = self._points[:, 0], self._points[:, 1]
+        points = np.stack([x * cos - y * sin, x * sin + y * cos], axis=2)
+        points += translation[:, self._owner, :2]
+        return points, int(np.argmax(swing))
+
+
+def log_mode_shapes(rr, rec, revision, shapes):
+    """
+    Log the entities of the module docstring for one revision.
+
+    Parameters
+    ----------
+    rr : module
+        ``rerun``.
+    rec : RecordingStream
+        Where to log.
+    revision : int
+        Value of the ``revision`` timeline.
+    shapes : ModeShapes
+        What to draw.
+
+    """
+    radius = shapes.line_radius
+    rec.log('modes/rest', rr.LineStrips2D(shapes.rest, colors=[REST_COLOR], radii=[radius]),
+            static=True)
+    frames, strips = len(PHASES_DEG), len(shapes.mark_lengths)
+    lengths = np.tile(shapes.mark_lengths, frames)
+    common = [rr.TimeColumn('sim_time', duration=np.zeros(frames, 'timedelta64[ns]')),
+              rr.TimeColumn('revision', sequence=np.full(frames, revision, np.int64)),
+              rr.TimeColumn(WALL_TIMELINE, timestamp=np.full(frames, time.time()))]
+    colors = rr.ComponentColumn(rr.LineStrips2D.descriptor_colors(),
+                                rr.components.ColorBatch(np.tile(shapes.mark_colors, frames)),
+                                lengths=np.full(frames, strips))
+    widths = rr.ComponentColumn(rr.LineStrips2D.descriptor_radii(),
+                                rr.components.RadiusBatch(np.full(frames, 2.0 * radius)),
+                                lengths=np.ones(frames, np.int32))
+    for index in shapes.indices:
+        points, extreme = shapes.marks(index)
+        # The extreme last: on the timelines where all rows share a time,
+        # the last row is the one shown.
+        order = np.roll(np.arange(frames), frames - 1 - extreme)
+        rec.send_columns(
+            mode_entity(index + 1),
+            indexes=[rr.TimeColumn(MODE_PHASE_TIMELINE,
+                                   sequence=PHASES_DEG[order].astype(np.int64))] + common,
+            columns=[rr.ComponentColumn(rr.LineStrips2D.descriptor_strips(),
+                                        _Strips(points[order].reshape(-1, 2), lengths),
+                                        lengths=np.full(frames, strips)), colors, widths])
