@@ -16,11 +16,14 @@ The size is bounded by what Rerun charges per entity and per view (a
 chunk costs ~3 kB and a view ~5 kB, whatever they hold): a mode is one
 entity of one chunk. What moves is the rotation mark of every body (its
 radius to the rim, the ring's tick, the carrier's arms), displaced and
-turned, over the pitch circles at rest (one shared static entity). The
-same rows carry ``sim_time`` 0, the ``revision`` and the ``wall_time`` they
-were logged at, in an order that puts the phase of the largest motion
-last: on those timelines a mode's view shows its shape at that extreme,
-from its revision on, as the header shows (:func:`.columns.one_row`).
+turned, over the pitch circles at rest (one shared static entity).
+
+The phase of a mode is arbitrary: θ = 0 is put where the motion is
+largest, and the period is drawn from 0° to 360° (the last frame repeats
+the first). The same rows carry ``sim_time`` 0, the ``revision`` and the
+``wall_time`` they were logged at: on those timelines, where all rows share
+one time, the last row (360°, the extreme) is shown, from its revision on,
+as the header is (:func:`.columns.one_row`).
 
 Entities
 --------
@@ -28,19 +31,23 @@ Entities
     Static ``LineStrips2D``: every pitch circle at rest, grey (latest revision).
 ``modes/NN``
     ``LineStrips2D`` of the marks of mode NN (01 = the lowest frequency,
-    the rigid mode is not drawn), one row per phase.
+    the rigid mode is not drawn), one row per phase of PHASES_DEG.
 """
 
 import time
 
 import numpy as np
 
+from planet_gear_ros.core.whirl import whirl_senses
 from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
 from planet_gear_ros.rerun_output.drawing import Drawing
 
 MODE_PHASE_TIMELINE = 'mode_phase_deg'
 PHASE_STEP_DEG = 15
-PHASES_DEG = np.arange(0, 360, PHASE_STEP_DEG)
+PHASES_DEG = np.arange(0, 360 + PHASE_STEP_DEG, PHASE_STEP_DEG)
+#: Displacements this close to the largest count as equal to it (a real
+#: mode's are equal at 0° and 180°): the first of them is the extreme.
+EXTREME_TIE = 1e-9
 REST_COLOR = (190, 190, 190)
 
 
@@ -71,10 +78,15 @@ def mode_title(spectrum, index, whirl=None):
     return title
 
 
-def mode_views(spectrum, whirls=None):
-    """Return (entity, view name) of every vibrating mode of ``spectrum`` (for the blueprint)."""
-    return [(mode_entity(i + 1), mode_title(spectrum, i, whirls[i] if whirls else None))
-            for i in vibrating(spectrum)]
+def mode_views(parameters, spectrum):
+    """
+    Return (entity, view name) of every vibrating mode of ``spectrum`` (for the blueprint).
+
+    At carrier speed the translational modes are named forward or backward
+    (:func:`~planet_gear_ros.core.whirl.whirl_senses`).
+    """
+    whirls = whirl_senses(spectrum, parameters.formulation.bodies(parameters))
+    return [(mode_entity(i + 1), mode_title(spectrum, i, whirls[i])) for i in vibrating(spectrum)]
 
 
 def phase_motion(shape, phases_deg=PHASES_DEG):
@@ -105,9 +117,12 @@ class _Strips:
     def as_arrow_array(self):
         import pyarrow as pa
         offsets = np.concatenate([[0], np.cumsum(self.lengths)]).astype(np.int32)
+        point = pa.list_(pa.field('item', pa.float32(), nullable=False), 2)
         flat = pa.FixedSizeListArray.from_arrays(
-            pa.array(np.ascontiguousarray(self.points, np.float32).reshape(-1)), 2)
-        return pa.ListArray.from_arrays(pa.array(offsets), flat)
+            pa.array(np.ascontiguousarray(self.points, np.float32).reshape(-1)), type=point)
+        # Rerun's type exactly (non-null items): the viewer rejects another.
+        return pa.ListArray.from_arrays(pa.array(offsets), flat,
+                                        type=pa.list_(pa.field('item', point, nullable=False)))
 
 
 class ModeShapes:
@@ -147,32 +162,45 @@ class ModeShapes:
         self._owner = np.concatenate([np.full(len(s), b) for b, s, _ in marks])
         self._points = np.concatenate([s for _, s, _ in marks])
 
-    def marks(self, index):
+    def shape(self, index):
         """
-        Return the marks of mode ``index`` at every phase, and the phase of its extreme.
+        Return mode ``index`` with its phase origin at its extreme.
 
-        Returns
-        -------
-        points : ndarray, shape (F, P, 2)
-            The points of every mark (strips of ``mark_lengths`` points), in
-            view coordinates, at each phase of PHASES_DEG.
-        extreme : int
-            Index of the phase where the drawing's displacement (the sum over
-            the bodies of |translation| + r |rotation|) is largest.
-
+        The extreme is the first phase of PHASES_DEG where the drawing's
+        displacement (the sum over the bodies of |translation| + r |rotation|)
+        is largest; a real mode is returned as it is.
         """
-        q = phase_motion(self.spectrum.modes[:, index])
-        drawing = Drawing(self.bodies, q, 0.0, self.planet_radius)
-        translation, quaternion = drawing.motion(q)
-        angle = 2.0 * np.arctan2(quaternion[:, :, 2], quaternion[:, :, 3])
+        shape = self.spectrum.modes[:, index]
+        q = phase_motion(shape)
+        translation, angle = self._motion(q)
         radii = np.array([b.radius for b in self.bodies])
         swing = (np.linalg.norm(translation[:, :, :2] - self._centres, axis=2)
                  + np.abs(angle) * radii).sum(axis=1)
+        extreme = int(np.argmax(swing >= swing.max() * (1.0 - EXTREME_TIE)))
+        return shape * np.exp(1j * np.radians(PHASES_DEG[extreme])) if extreme else shape
+
+    def _motion(self, q):
+        translation, quaternion = Drawing(self.bodies, q, 0.0, self.planet_radius).motion(q)
+        return translation, 2.0 * np.arctan2(quaternion[:, :, 2], quaternion[:, :, 3])
+
+    def marks(self, index):
+        """
+        Return the marks of mode ``index`` at every phase of PHASES_DEG.
+
+        Returns
+        -------
+        ndarray, shape (F, P, 2)
+            The points of every mark (strips of ``mark_lengths`` points), in
+            view coordinates, of q(θ) = Re(φ e^{iθ}), φ from :meth:`shape`.
+
+        """
+        q = phase_motion(self.shape(index))
+        translation, angle = self._motion(q)
         cos, sin = np.cos(angle)[:, self._owner], np.sin(angle)[:, self._owner]
         x, y = self._points[:, 0], self._points[:, 1]
         points = np.stack([x * cos - y * sin, x * sin + y * cos], axis=2)
         points += translation[:, self._owner, :2]
-        return points, int(np.argmax(swing))
+        return points
 
 
 def log_mode_shapes(rr, rec, revision, shapes):
@@ -206,14 +234,10 @@ def log_mode_shapes(rr, rec, revision, shapes):
                                 rr.components.RadiusBatch(np.full(frames, 2.0 * radius)),
                                 lengths=np.ones(frames, np.int32))
     for index in shapes.indices:
-        points, extreme = shapes.marks(index)
-        # The extreme last: on the timelines where all rows share a time,
-        # the last row is the one shown.
-        order = np.roll(np.arange(frames), frames - 1 - extreme)
         rec.send_columns(
             mode_entity(index + 1),
             indexes=[rr.TimeColumn(MODE_PHASE_TIMELINE,
-                                   sequence=PHASES_DEG[order].astype(np.int64))] + common,
+                                   sequence=PHASES_DEG.astype(np.int64))] + common,
             columns=[rr.ComponentColumn(rr.LineStrips2D.descriptor_strips(),
-                                        _Strips(points[order].reshape(-1, 2), lengths),
+                                        _Strips(shapes.marks(index).reshape(-1, 2), lengths),
                                         lengths=np.full(frames, strips)), colors, widths])

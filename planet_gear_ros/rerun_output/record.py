@@ -48,9 +48,10 @@ def record_file(parameters, path, flush_timeout_s=FLUSH_TIMEOUT_S):
     revision = compute_revision(parameters)
     rr = load_rerun()
     stream = new_stream(rr, f'record-{uuid.uuid4().hex[:12]}')
+    modes = mode_views(parameters, revision.at_speed or revision.spectrum)
     try:
-        stream.save(os.fspath(path), default_blueprint=blueprint(
-            drawing_extent(parameters), mode_views(revision.at_speed or revision.spectrum)))
+        stream.save(os.fspath(path),
+                    default_blueprint=blueprint(drawing_extent(parameters), modes))
     except RuntimeError as error:
         raise ParameterError('rerun_recording_path',
                              f'cannot write {path}: {os_reason(error)}') from None

@@ -23,6 +23,8 @@ the motion is largest, and plays in a loop at PLAYBACK_SPEED (1 ms of
 simulated time per second: an 856 Hz mode swings about once a second).
 """
 
+import math
+
 from planet_gear_ros.rerun_output import campbell, fit, sensitivity
 from planet_gear_ros.rerun_output.chart import BOUNDS
 from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
@@ -90,9 +92,11 @@ def _operation(rrb):
 def _modes(rrb, extent, modes):
     bound = 1.2 * extent
     bounds = rrb.VisualBounds2D(x_range=[-bound, bound], y_range=[-bound, bound])
+    # Square-ish, so that the names (frequency, class, wave number) fit.
+    columns = max(1, math.ceil(math.sqrt(len(modes))))
     return rrb.Grid(*[rrb.Spatial2DView(origin=entity, contents=['$origin', '/modes/rest'],
                                         name=title, visual_bounds=bounds)
-                      for entity, title in modes], name=MODES)
+                      for entity, title in modes], grid_columns=columns, name=MODES)
 
 
 def blueprint(extent, modes=()):

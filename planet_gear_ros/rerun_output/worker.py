@@ -313,7 +313,7 @@ class Worker:
             # still reach a newly set path; a url may block for seconds.
             if setting and (kind == 'file' or not self._closing_now()):
                 self._open(kind, setting, blueprint(drawing_extent(parameters),
-                                                    mode_views(spectrum)))
+                                                    mode_views(parameters, spectrum)))
                 if kind in self._sinks:
                     opened.add(kind)
         return opened

@@ -1,0 +1,133 @@
+# Copyright 2026 planet_gear_ros maintainers
+# SPDX-License-Identifier: Apache-2.0
+"""One mode at a time (the Modes tab) and the whirl sense of the modes at speed."""
+
+import dataclasses
+import types
+
+import numpy as np
+from planet_gear_ros.core import Parameters
+from planet_gear_ros.core.formulations.base import Body
+from planet_gear_ros.core.gyroscopic import spectrum_at_speed
+from planet_gear_ros.core.revision import compute_revision
+from planet_gear_ros.core.whirl import whirl_senses
+from planet_gear_ros.rerun_output import record_file
+from planet_gear_ros.rerun_output.drawing import Drawing
+from planet_gear_ros.rerun_output.mode_shapes import (mode_title, phase_motion, PHASES_DEG,
+                                                      vibrating)
+import pytest
+from rrd_reader import entity_paths, read_rows
+from test_rerun_open import blueprint_values
+
+
+def _rotating_body(natural, speed):
+    """One body of unit mass on isotropic springs, in a frame turning at ``speed``."""
+    # m q'' + Ω G q' + (K - Ω² K_Ω) q = 0, G = 2 m J, K_Ω = m I (doc/model.md).
+    g = 2.0 * np.array([[0.0, -1.0], [1.0, 0.0]])
+    k = (natural ** 2 - speed ** 2) * np.eye(2)
+    system = np.block([[np.zeros((2, 2)), np.eye(2)], [-k, -speed * g]])
+    lam, vectors = np.linalg.eig(system)
+    keep = lam.imag > 0
+    order = np.argsort(lam.imag[keep])
+    spectrum = types.SimpleNamespace(
+        carrier_speed=speed, frequencies_hz=lam.imag[keep][order] / (2 * np.pi),
+        modes=vectors[:2, keep][:, order], classes=('translational', 'translational'),
+        mass_diagonal=np.ones(2))
+    return spectrum, [Body('sun', 'sun', 0.1, (0.0, 0.0), x=0, y=1)]
+
+
+@pytest.mark.parametrize('speed', [10.0, -10.0])
+def test_whirl_of_one_body_in_the_turning_frame_is_the_closed_form(speed):
+    # Seen from a frame turning at Ω, a circular orbit at ω_n with the frame
+    # (forward) turns at ω_n - |Ω|, one against it (backward) at ω_n + |Ω|.
+    spectrum, bodies = _rotating_body(100.0, speed)
+    assert spectrum.frequencies_hz * 2 * np.pi == pytest.approx([90.0, 110.0], rel=1e-9)
+    assert whirl_senses(spectrum, bodies) == ['forward', 'backward']
+
+
+@pytest.fixture(scope='module')
+def at_speed():
+    """Lin & Parker's example at Ω = ±300 rad/s and its bodies."""
+    result = {}
+    for speed in (300.0, -300.0):
+        p = Parameters(model='lin_parker', carrier_speed=speed)
+        result[speed] = (spectrum_at_speed(p), p.formulation.bodies(p))
+    return result
+
+
+def test_split_pairs_whirl_in_opposite_senses_whatever_the_eigenvector_scale(at_speed):
+    spectrum, bodies = at_speed[300.0]
+    senses = whirl_senses(spectrum, bodies)
+    rest = compute_revision(Parameters(model='lin_parker')).spectrum
+    pairs = [c.indices for c in rest.clusters
+             if c.multiplicity == 2 and rest.classes[c.indices[0]] == 'translational']
+    assert len(pairs) == 6
+    for first, second in pairs:
+        assert {senses[first], senses[second]} == {'forward', 'backward'}
+    scaled = dataclasses.replace(spectrum, modes=spectrum.modes * (2.5 * np.exp(0.7j)))
+    assert whirl_senses(scaled, bodies) == senses
+    # At rest the modes are real: no orbit, no sense.
+    assert set(whirl_senses(rest, bodies)) == {None}
+    assert all(s is None for s, c in zip(senses, spectrum.classes) if c != 'translational')
+
+
+def test_reversing_the_carrier_mirrors_the_gearbox_and_keeps_the_names(at_speed):
+    (ahead, bodies), (back, _) = at_speed[300.0], at_speed[-300.0]
+    assert back.frequencies_hz == pytest.approx(ahead.frequencies_hz, rel=1e-9)
+    assert whirl_senses(back, bodies) == whirl_senses(ahead, bodies)
+
+
+@pytest.fixture(scope='module')
+def default_file(tmp_path_factory):
+    """The default recording of ``record`` and its revision."""
+    path = tmp_path_factory.mktemp('modes') / 'default.rrd'
+    p = Parameters()
+    record_file(p, path)
+    return path, p, compute_revision(p).spectrum
+
+
+def test_every_vibrating_mode_has_a_named_view_and_one_entity(default_file):
+    path, parameters, spectrum = default_file
+    modes = vibrating(spectrum)
+    assert len(modes) == len(spectrum.frequencies_hz) - 1        # one rigid mode
+    values = blueprint_values(path)
+    names = {v[0] for (_, c), v in values.items() if c.endswith(':display_name')}
+    for i in modes:
+        assert mode_title(spectrum, i) in names
+    assert 'mode 01' not in ' '.join(names)                        # the rigid mode has none
+    entities = entity_paths(path)
+    assert {f'/modes/{i + 1:02d}' for i in modes} | {'/modes/rest'} <= set(entities)
+    assert '/modes/01' not in entities
+
+
+def test_a_mode_moves_as_re_phi_e_i_theta_and_shows_its_extreme_on_sim_time(default_file):
+    path, parameters, spectrum = default_file
+    bodies = parameters.formulation.bodies(parameters)
+    index = vibrating(spectrum)[4]
+    entity = f'modes/{index + 1:02d}'
+    rows = read_rows(path, entity, 'LineStrips2D:strips', 'mode_phase_deg')
+    assert [t for t, _ in rows] == list(PHASES_DEG)
+    # The marks of the planets and the sun start at their drawn centres:
+    # nominal centre + amplified translation of Re(φ e^{iθ}).
+    q = phase_motion(spectrum.modes[:, index])
+    planet_radius = min(b.radius for b in bodies if b.kind == 'planet')
+    drawing = Drawing(bodies, q, 0.0, planet_radius)
+    translation, _ = drawing.motion(q)
+    centred = [b for b, body in enumerate(bodies) if body.kind in ('planet', 'sun')]
+    for frame, (_, strips) in enumerate(rows):
+        starts = np.array([s[0] for s in strips], dtype=float)
+        for b in centred:
+            assert np.min(np.linalg.norm(starts - translation[frame, b, :2], axis=1)) < 1e-6
+    # A real mode: q(θ) = φ cos θ, so the centres at 0° and 180° mirror
+    # about the nominal centre, and at 90° they are at rest.
+    half, quarter = list(PHASES_DEG).index(180), list(PHASES_DEG).index(90)
+    for b in centred:
+        assert translation[0, b, :2] + translation[half, b, :2] == pytest.approx(
+            2 * drawing.centres[b], abs=1e-9)
+        assert translation[quarter, b, :2] == pytest.approx(drawing.centres[b], abs=1e-9)
+    assert np.ptp(translation[:, centred, :2]) > 1e-3 * planet_radius
+    # 360° repeats 0°; on sim_time every row is at 0, and the last (360°,
+    # the extreme: θ = 0 of a real mode) is shown.
+    assert np.concatenate(rows[-1][1]) == pytest.approx(np.concatenate(rows[0][1]), abs=1e-12)
+    on_sim = read_rows(path, entity, 'LineStrips2D:strips', 'sim_time')
+    assert [t for t, _ in on_sim] == [0] * len(PHASES_DEG)
