@@ -10,6 +10,10 @@ The default blueprint of the node's recordings and of ``record``: three tabs.
 * **Operation**: the Campbell diagram (2-D geometry, axes in rpm and Hz)
   and the live input speed and separation margin (over ``wall_time``), with
   the table of critical speeds;
+* **Modes** (:mod:`.mode_shapes`): one view per vibrating mode, named by
+  its number, frequency, class and wave number, animated over one period
+  on the timeline ``mode_phase_deg`` (scrub it, or raise the time panel's
+  speed: it opens at PLAYBACK_SPEED, chosen for ``sim_time``);
 * **Sensitivities & fit**: the spectrum chart beside the labelled heat map
   of (p/f) df/dp (one row per mode, a colour key) and its columns; then
   the node's last fit to measured frequencies and its residuals.
@@ -34,7 +38,7 @@ PLAYBACK_SPEED = 1e-3
 VIBRATION = 'Vibration'
 OPERATION = 'Operation'
 DESIGN = 'Sensitivities & fit'
-MODES = f'Modes (one period each: play timeline {MODE_PHASE_TIMELINE})'
+MODES = f'Modes (one period each: scrub timeline {MODE_PHASE_TIMELINE})'
 
 
 def _spectrum_chart(rrb):
