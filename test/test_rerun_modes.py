@@ -79,7 +79,7 @@ def test_reversing_the_carrier_mirrors_the_gearbox_and_keeps_the_names(at_speed)
 
 @pytest.fixture(scope='module')
 def default_file(tmp_path_factory):
-    """The default recording of ``record`` and its revision."""
+    """Write the default recording of ``record``; return it, its parameters and spectrum."""
     path = tmp_path_factory.mktemp('modes') / 'default.rrd'
     p = Parameters()
     record_file(p, path)

@@ -190,3 +190,15 @@ def test_campbell_operation_and_sensitivity_views_are_laid_out_with_units(record
     assert int(at) == 0
     assert len(read_rows(path, 'campbell/table', 'TextDocument:text', 'wall_time')) == 1
     assert 'input_speed_rpm' not in timelines(path)       # nothing needs its own timeline
+
+
+def test_21_mode_numbers_on_one_row_every_second_one():
+    from planet_gear_ros.rerun_output.chart import spectrum_chart
+    f = np.linspace(0.0, 13000.0, 21)
+    chart = spectrum_chart(f, [(0, 0, 0)] * 21)
+    numbers = [(p, t) for p, t, _ in chart.labels if t.isdigit() and p[1] > 0]
+    assert [t for _, t in numbers] == [str(i) for i in range(1, 22, 2)]
+    assert len({p[1] for p, _ in numbers}) == 1                  # one row
+    few = spectrum_chart(f[:16], [(0, 0, 0)] * 16)
+    assert [t for p, t, _ in few.labels if t.isdigit() and p[1] > 0] == [
+        str(i) for i in range(1, 17)]

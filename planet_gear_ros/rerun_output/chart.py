@@ -80,8 +80,8 @@ def spectrum_chart(frequencies_hz, colors):
     """
     Lay out the chart of ``frequencies_hz`` (Hz, ascending), bar i in ``colors[i]``.
 
-    Mode numbers sit under the x axis, on two staggered rows when there are
-    more than 16 modes, so that neighbours do not overlap.
+    Mode numbers sit under the x axis on one row; beyond 16 modes every
+    second one (1, 3, 5, ...), so that neighbours do not overlap.
     """
     f = np.asarray(frequencies_hz, dtype=float)
     n = len(f)
@@ -101,10 +101,12 @@ def spectrum_chart(frequencies_hz, colors):
     ticks = np.arange(0.0, top + step / 2, step)
     grid = [np.array([[left, -t * scale], [right, -t * scale]]) for t in ticks[1:]]
     axes = [np.array([[left, 0.0], [right, 0.0]]), np.array([[left, 0.0], [left, -HEIGHT]])]
-    rows = 2 if n > 16 else 1
-    labels = [(((i + 1) * unit, LABEL_ROW * (1 + i % rows)), str(i + 1), tuple(colors[i]))
-              for i in range(n)]
+    # One row: beyond 16 modes every second number (1, 3, 5, ...), whose
+    # neighbours' places are then free (two staggered rows read as two axes).
+    every = 2 if n > 16 else 1
+    labels = [(((i + 1) * unit, LABEL_ROW), str(i + 1), tuple(colors[i]))
+              for i in range(0, n, every)]
     labels += [((left - 0.55, -t * scale - LABEL_LIFT), f'{t:g}', AXIS_COLOR) for t in ticks]
-    labels += [((WIDTH / 2, LABEL_ROW * (rows + 1) + 0.15), 'mode number', AXIS_COLOR),
+    labels += [((WIDTH / 2, LABEL_ROW * 2 + 0.15), 'mode number', AXIS_COLOR),
                ((left + 0.6, -HEIGHT - 1.0), 'f / Hz', AXIS_COLOR)]
     return Chart(bars, radii, modes, values, axes, grid, labels, BOUNDS, scale)
