@@ -312,8 +312,11 @@ class Worker:
             # While closing only files open (fast), so that queued headers
             # still reach a newly set path; a url may block for seconds.
             if setting and (kind == 'file' or not self._closing_now()):
-                self._open(kind, setting, blueprint(drawing_extent(parameters),
-                                                    mode_views(parameters, spectrum)))
+                # A viewer that does not answer blocks connect_grpc for good
+                # when the blueprint holds the Modes tab (seen with 15 views):
+                # files only get it.
+                modes = mode_views(parameters, spectrum) if kind == 'file' else ()
+                self._open(kind, setting, blueprint(drawing_extent(parameters), modes))
                 if kind in self._sinks:
                     opened.add(kind)
         return opened
