@@ -8,6 +8,7 @@ Read from the node's captured output (the console log rcutils writes).
 
 import re
 
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.usefixtures('ros')
@@ -80,10 +81,13 @@ def test_a_burst_gives_one_line_per_revision_and_ends_on_the_last_analysis(tmp_p
         for future in futures:
             assert probe.call(future).results[0].successful
         node.wait_for_output('revision 6: spectrum of the')
-        final = critical_speed_rows(compute_revision(
-            Parameters(planet_mass=masses[-1])).operation.critical_speeds)[0]
-        probe.spin_until(lambda: list(probe.critical[-1].data) == list(final),
-                         what='the critical speeds of the last revision')
+        data, ((_, rows, _), (_, columns, _)) = critical_speed_rows(compute_revision(
+            Parameters(planet_mass=masses[-1])).operation.critical_speeds)
+        # The amplification factors come from the node's run-up: compared up to them.
+        final = np.reshape(data, (rows, columns))[:, :-1]
+        probe.spin_until(lambda: np.array_equal(
+            np.reshape(probe.critical[-1].data, (-1, columns))[:, :-1], final),
+            what='the critical speeds of the last revision')
         lines = [line for line in _info_lines(node.output()) if line.startswith('revision ')]
         assert [int(line.split()[1].rstrip(':')) for line in lines] == list(range(7))
         assert 'critical speed' in lines[-1]
