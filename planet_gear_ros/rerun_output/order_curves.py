@@ -29,8 +29,10 @@ Entity layout
 import numpy as np
 
 from planet_gear_ros.core.forced.runup import required_margin_percent
-from planet_gear_ros.rerun_output.campbell import plotted_rpm, SPEED_TIMELINE
+from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.rerun_output.files import recording_file
+
+SPEED_TIMELINE = 'input_speed_rpm'
 
 FORCE_VIEW = 'Order curves: dynamic mesh force (RMS over the meshes) / N over input speed / rpm'
 FACTOR_VIEW = 'Dynamic factor K_v (largest mesh) over input speed / rpm'
@@ -38,6 +40,11 @@ PEAK_COLOR = (220, 30, 30, 255)
 #: One colour per harmonic (cycled).
 HARMONIC_COLORS = ((40, 90, 200, 255), (230, 130, 30, 255), (40, 150, 70, 255),
                    (150, 60, 170, 255), (60, 60, 60, 255))
+
+
+def plotted_rpm(speeds_rad_s):
+    """Return the abscissa of speeds in rad/s: whole rpm (int64, the timeline's sequence)."""
+    return np.round(np.asarray(speeds_rad_s, dtype=float) * RPM_PER_RAD_S).astype(np.int64)
 
 
 def blueprint():
