@@ -40,7 +40,8 @@ def documented_entities():
 
 
 def _pattern(name):
-    return re.escape(name).replace(r'/\.\.\.', r'/.+').replace(r'1\.\.N', r'[1-9][0-9]*')
+    return (re.escape(name).replace(r'/\.\.\.', r'/.+').replace(r'1\.\.N', r'[1-9][0-9]*')
+            .replace('NN', r'[0-9]{2}'))
 
 
 def _covers(name, path):

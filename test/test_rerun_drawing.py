@@ -152,9 +152,17 @@ def test_chart_bars_stand_on_their_mode_numbers_at_their_frequencies(planets):
     hz_per_unit = (ticks[-1][1] - ticks[1][1]) / (heights[-1] - heights[0])
     assert ticks[-1][1] >= f[-1] > ticks[-2][1]
     assert chart.bar_modes.tolist() == [i for i in range(len(f)) if f[i] > 0]
+    # Mode numbers on one row: all of them up to 16 modes, beyond that 1, 3, 5, ...
+    numbers = {int(text): (position[0], color) for position, text, color in chart.labels
+               if text.isdigit() and position[0] > 0}
+    every = 2 if len(f) > 16 else 1
+    assert sorted(numbers) == list(range(1, len(f) + 1, every))
+    pitch = numbers[1 + every][0] - numbers[1][0]
     for bar, radius, mode in zip(chart.bars, chart.bar_radii, chart.bar_modes):
         (x, bottom), (x_top, top) = bar
-        assert x == x_top == labels[str(mode + 1)][0][0]  # centred on its mode number
+        # Centred on its mode number's place, labelled or not.
+        assert x == x_top == pytest.approx(numbers[1][0] + mode * pitch / every, rel=1e-12)
         assert bottom + radius == pytest.approx(0.0, abs=1e-12)   # round caps: from 0 ...
         assert -(top - radius) * hz_per_unit == pytest.approx(f[mode], rel=1e-12)  # ... to f
-        assert labels[str(mode + 1)][1] == distinct_colors(len(f))[mode]
+        if mode + 1 in numbers:
+            assert numbers[mode + 1][1] == distinct_colors(len(f))[mode]
