@@ -161,16 +161,12 @@ def _summary(outcomes):
 
 
 def _warm_up(parameters, spin_until, recording):
-    """Make :data:`WARM_UP` changes; return once the recording holds the last."""
+    """Make :data:`WARM_UP` changes, each in the recording before the next is sent."""
     from rclpy.parameter import Parameter
 
     from rrd_reader import read_rows
-    for index in range(WARM_UP):
-        future = parameters.set_parameters([Parameter(OBSERVED, value=_value(OBSERVED, index))])
-        spin_until(future.done, 30.0, f'the answer to warm-up change {index + 1}')
-        assert future.result().results[0].successful, future.result().results[0].reason
 
-    def recorded():
+    def recorded(revision):
         # The worker flushes each step: the file is read while it is written.
         if not recording.exists():
             return False
@@ -178,8 +174,16 @@ def _warm_up(parameters, spin_until, recording):
             rows = read_rows(recording, 'spectrum', 'BarChart:values', timeline='revision')
         except RuntimeError:   # a frame still being written; a corrupt file fails verify
             return False
-        return any(int(r) == WARM_UP for r, _ in rows)
-    spin_until(recorded, 60.0, 'the warm-up changes in the recording')
+        return any(int(r) == revision for r, _ in rows)
+    # One at a time: changes sent back to back would be superseded before
+    # their analysis, and the analysis and recording path would warm up
+    # during the flood instead.
+    for index in range(WARM_UP):
+        future = parameters.set_parameters([Parameter(OBSERVED, value=_value(OBSERVED, index))])
+        spin_until(future.done, 30.0, f'the answer to warm-up change {index + 1}')
+        assert future.result().results[0].successful, future.result().results[0].reason
+        spin_until(lambda: recorded(index + 1), 60.0,
+                   f'warm-up change {index + 1} in the recording')
 
 
 def run_flood(tmp_path, clients, seconds=0.0, count=0, rate=0.0, namespace='/flood',
@@ -348,7 +352,8 @@ def run_flood(tmp_path, clients, seconds=0.0, count=0, rate=0.0, namespace='/flo
         result['verify_error'] = done.stderr[-2000:] if done.returncode else ''
     rows = read_rows(recording, 'spectrum', 'BarChart:values', timeline='revision')
     revisions = [int(r) for r, _ in rows]
-    result['recording_revisions'] = len(set(revisions))
+    # Those of the flood: the warm-up's are recorded before its memory is measured.
+    result['recording_revisions'] = len({r for r in revisions if r > result['warm_up']})
     result['recording_last_revision'] = max(revisions, default=-1)
     result['recording_last_is_final'] = bool(
         rows and np.allclose(tensor_values(rows[-1][1]), expected, rtol=1e-12,
