@@ -9,9 +9,17 @@ revisions allocate (rerun, the file, whole responses) is not growth. What is
 checked holds for any machine speed: every request answered, refusals
 refused, every accepted change published once and the newest last, the
 recording valid with the newest revision last, memory within the caps.
+
+The flood runs in a pytest process and ROS domain of its own: in the full
+suite the graph that earlier tests leave behind in the shared domain added
+4-7 MiB to the node's growth (passed alone at 8 MiB, failed in the suite at
+14-15 MiB), which is not what this test measures.
 """
 
 import os
+from pathlib import Path
+import subprocess
+import sys
 
 import pytest
 
@@ -30,7 +38,23 @@ FIXED_ALLOWANCE = 10 * 2 ** 20
 pytestmark = pytest.mark.usefixtures('ros')
 
 
+ISOLATED = 'PLANET_GEAR_FLOOD_ISOLATED'
+
+
+def _in_own_domain(test):
+    """Run ``test`` of this module in a new pytest process on another ROS domain."""
+    domain = (int(os.environ['ROS_DOMAIN_ID']) + 50) % 101 + 1
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), **{ISOLATED: '1'})
+    run = subprocess.run([sys.executable, '-m', 'pytest', '-q', '-p', 'no:cacheprovider',
+                          f'{Path(__file__).resolve()}::{test}'], env=env, capture_output=True,
+                         text=True, timeout=900, cwd=Path(__file__).resolve().parents[1])
+    assert run.returncode == 0, run.stdout[-6000:] + run.stderr[-2000:]
+
+
 def test_flood_is_answered_published_and_recorded_with_bounded_memory(tmp_path):
+    if os.environ.get(ISOLATED) != '1':
+        _in_own_domain('test_flood_is_answered_published_and_recorded_with_bounded_memory')
+        return
     result = run_flood(tmp_path, CLIENTS, count=REQUESTS)
     assert result['wrong'] == []
     assert result['sent'] == result['answered'] == CLIENTS * REQUESTS
