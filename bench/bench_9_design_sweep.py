@@ -62,7 +62,7 @@ def main(results_dir, quick=False):
     with open(os.devnull, 'w') as stream:
         written, _ = _rate(axes, solve, [sweep.CsvWriter(stream, axes, 16)])
     from planet_gear_ros.rerun_output import sweep as plots
-    from planet_gear_ros.rerun_output.files import recording_file
+    from planet_gear_ros.rerun_output.transport.files import recording_file
     small = _axes(designs // 10, specs)
     with tempfile.TemporaryDirectory() as folder:
         path = os.path.join(folder, 'sweep.rrd')

@@ -184,7 +184,7 @@ def sweep(parameters, arguments):
         plot = None
         if arguments.rerun:
             from planet_gear_ros.rerun_output import sweep as plots
-            from planet_gear_ros.rerun_output.files import recording_file
+            from planet_gear_ros.rerun_output.transport.files import recording_file
             name = plots.timeline(axes[[a.name for a in axes].index(plotted)],
                                   specs[plotted])[0]
             rr, recording = stack.enter_context(recording_file(

@@ -109,7 +109,7 @@ def tolerance(parameters, arguments):
 def _record(path, summary, tolerances, chunks, modes):
     import numpy as np
     from planet_gear_ros.rerun_output import tolerance as plots
-    from planet_gear_ros.rerun_output.files import recording_file
+    from planet_gear_ros.rerun_output.transport.files import recording_file
     valid = np.concatenate([c.valid for c in chunks])
     at_rest = np.concatenate([c.frequencies_hz[:, :modes] for c in chunks])[valid]
     with recording_file(path, 'tolerance', plots.blueprint, option='--rerun') as (rr, stream):

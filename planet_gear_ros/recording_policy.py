@@ -29,7 +29,7 @@ Only a *changed* value is checked: setting a parameter to its current value
 Pure: no ROS, no Rerun. The one side effect: the recording directory itself
 (not a subdirectory) is created when the first recording in it is accepted.
 The checks run when the value is set; the file is created later, by the
-Rerun output (:func:`~planet_gear_ros.rerun_output.sinks.create_recording`),
+Rerun output (:func:`~planet_gear_ros.rerun_output.transport.sinks.create_recording`),
 relative to an open handle of the directory and without following any link,
 so that a link swapped in between is refused rather than followed.
 """

@@ -11,7 +11,7 @@ here instead of connecting anywhere. Recording files open as usual.
 import os
 import sys
 
-from planet_gear_ros.rerun_output import streams as rerun_sink
+from planet_gear_ros.rerun_output.transport import streams as rerun_sink
 from planet_gear_ros.ros.modal_node import main
 
 GUARD_STATUS = 99

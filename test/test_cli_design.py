@@ -242,7 +242,7 @@ def test_progress_bar_only_on_a_terminal(tmp_path):
 
 
 def test_log_sensitivities_heat_map_read_back(tmp_path):
-    from planet_gear_ros.rerun_output.files import recording_file
+    from planet_gear_ros.rerun_output.transport.files import recording_file
     from planet_gear_ros.rerun_output.sensitivity import log_sensitivities, view
     import rerun.blueprint as rrb
     table = sensitivities(Parameters())

@@ -205,8 +205,8 @@ def test_the_guard_stops_a_node_before_any_viewer_stream(tmp_path):
 
 def test_refused_urls_never_reach_a_stream(ros, monkeypatch):
     """In-process node: the stream-opening function fails the test if it is called."""
-    from planet_gear_ros.rerun_output import sinks
-    from planet_gear_ros.rerun_output import streams as rerun_sink
+    from planet_gear_ros.rerun_output.transport import sinks
+    from planet_gear_ros.rerun_output.transport import streams as rerun_sink
     from planet_gear_ros.ros import modal_node
     opened, submitted = [], []
 

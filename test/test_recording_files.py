@@ -3,7 +3,7 @@
 """
 Recording files against a local attacker and a full disk (issue 21).
 
-The file is created by :func:`~planet_gear_ros.rerun_output.sinks.create_recording`
+The file is created by :func:`~planet_gear_ros.rerun_output.transport.sinks.create_recording`
 relative to the directory's handle, never through a link; rerun writes to
 that very file. The bytes bounds stop a long response, and clearing the
 path stops the stream within one part.
@@ -16,7 +16,7 @@ import time
 from planet_gear_ros.core import modal_analysis, Parameters
 from planet_gear_ros.recording_policy import RecordingPolicy, RRD_MAGIC
 from planet_gear_ros.rerun_output import FileRules, RerunOutput
-from planet_gear_ros.rerun_output.sinks import create_recording
+from planet_gear_ros.rerun_output.transport.sinks import create_recording
 import pytest
 
 SECRET = b'outside the recording directory\n'

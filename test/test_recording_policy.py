@@ -96,7 +96,7 @@ def test_symbolic_links_out_of_the_directory_are_refused(folder):
     _refused(policy.recording_file, 'victim.rrd', 'through a symbolic link')
     assert not (outside / 'victim.rrd').exists()
     # A link that stays inside is not followed either: the file is created
-    # without following links (rerun_output.sinks.create_recording).
+    # without following links (rerun_output.transport.sinks.create_recording).
     _refused(policy.recording_file, 'inner.rrd', 'is not a regular file')
     assert policy.recording_file('sub/inner.rrd') == str(folder / 'sub' / 'inner.rrd')
 

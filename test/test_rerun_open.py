@@ -157,7 +157,7 @@ def test_parameters_table_keeps_every_row_short():
 
 
 def test_sweep_file_opens_on_the_whole_range_without_legend(tmp_path):
-    from planet_gear_ros.rerun_output.files import recording_file
+    from planet_gear_ros.rerun_output.transport.files import recording_file
     from planet_gear_ros.rerun_output.sweep import blueprint
     path = tmp_path / 'sweep.rrd'
     name = '1000 log10(pin_stiffness / (N/m))'

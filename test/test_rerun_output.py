@@ -17,9 +17,9 @@ import numpy as np
 from planet_gear_ros.core import modal_analysis, Parameters, ParameterError, sampling, simulate
 from planet_gear_ros.core.response import Excitation
 from planet_gear_ros.rerun_output import mode_names, record_file, RerunOutput
-from planet_gear_ros.rerun_output import sinks, worker
+from planet_gear_ros.rerun_output.transport import sinks, worker
 from planet_gear_ros.rerun_output.layout import FIRST_ROWS, PART_SAMPLES
-from planet_gear_ros.rerun_output.streams import PENDING_LIMIT
+from planet_gear_ros.rerun_output.transport.streams import PENDING_LIMIT
 import pytest
 from rrd_reader import entity_paths, read_rows, read_scalars, read_static, tensor_values
 

@@ -3,11 +3,13 @@
 """
 Rerun output: the spectrum, the simulated response and a drawing of the gearbox.
 
-* :mod:`.streams` — :class:`RerunOutput` for the node: its queue and
-  what the caller sees; :mod:`.worker` — what its thread does;
-  :mod:`.sinks` — loading rerun, what a sink is and how it fails (the
-  lowest module: it imports no other module of the package but the viewer);
-* :mod:`.record` — :func:`record_file` for the CLI ``record``;
+* :mod:`.transport` — how the data reaches a sink: :class:`RerunOutput`
+  for the node (its queue, its worker thread, the sinks and how they fail),
+  :func:`record_file` for the CLI ``record``, the CLI's one-off recordings
+  and the viewer that ``rerun_spawn`` starts;
+
+the modules beside it decide what is logged:
+
 * :mod:`.layout` — what is logged for a revision, and the entity layout;
 * :mod:`.views` — the default blueprint;
 * :mod:`.tables` — the markdown tables (spectrum, parameters, coordinates);
@@ -17,14 +19,12 @@ Rerun output: the spectrum, the simulated response and a drawing of the gearbox.
 * :mod:`.columns` — columns for ``send_columns`` without copies;
 * :mod:`.campbell` — the Campbell diagram of a revision (CLI ``campbell --out``);
 * :mod:`.sensitivity` — the heat map of a revision's frequency sensitivities;
-* :mod:`.sweep` — a design sweep's frequencies over one parameter (CLI ``sweep --rerun``);
-* :mod:`.files` — the CLI's one-off recordings (a new file, finalised);
-* :mod:`.viewer` — the viewer that ``rerun_spawn`` starts.
+* :mod:`.sweep` — a design sweep's frequencies over one parameter (CLI ``sweep --rerun``).
 """
 
-from planet_gear_ros.rerun_output.record import record_file
-from planet_gear_ros.rerun_output.sinks import FileRules
-from planet_gear_ros.rerun_output.streams import RerunOutput
+from planet_gear_ros.rerun_output.transport.record import record_file
+from planet_gear_ros.rerun_output.transport.sinks import FileRules
+from planet_gear_ros.rerun_output.transport.streams import RerunOutput
 from planet_gear_ros.rerun_output.tables import mode_names
 
 __all__ = ['FileRules', 'RerunOutput', 'mode_names', 'record_file']

@@ -49,7 +49,7 @@ from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.rerun_output.campbell_chart import BOUNDS, campbell_chart
 from planet_gear_ros.rerun_output.chart import AXIS_COLOR, GRID_COLOR
 from planet_gear_ros.rerun_output.columns import one_row
-from planet_gear_ros.rerun_output.files import recording_file
+from planet_gear_ros.rerun_output.transport.files import recording_file
 
 CHART = 'campbell/chart'
 TABLE = 'campbell/table'

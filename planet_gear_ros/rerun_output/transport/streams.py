@@ -7,8 +7,8 @@ This package is the only place that imports ``rerun`` (rerun-sdk 0.41), and
 only lazily: importing it costs nothing, and with every sink off rerun is
 never imported. :class:`RerunOutput` serves the node (a worker thread,
 never blocking the caller); :func:`~.record.record_file` serves ``python -m
-planet_gear_ros record``. What is logged is :mod:`.layout`, the default
-blueprint :mod:`.views`, what a sink is and how it fails :mod:`.sinks`,
+planet_gear_ros record``. What is logged is :mod:`..layout`, the default
+blueprint :mod:`..views`, what a sink is and how it fails :mod:`.sinks`,
 the spawned viewer :mod:`.viewer`.
 
 Sinks and failures
@@ -58,9 +58,9 @@ import threading
 import time
 import uuid
 
-from planet_gear_ros.rerun_output import sinks
-from planet_gear_ros.rerun_output.sinks import APPLICATION_ID, FLUSH_TIMEOUT_S, SETTINGS
-from planet_gear_ros.rerun_output.worker import Worker
+from planet_gear_ros.rerun_output.transport import sinks
+from planet_gear_ros.rerun_output.transport.sinks import APPLICATION_ID, FLUSH_TIMEOUT_S, SETTINGS
+from planet_gear_ros.rerun_output.transport.worker import Worker
 
 # Revisions waiting for the worker. Bounds memory (a job holds its spectrum,
 # ~90 kB at 32 planets) and the backlog close() must log, while a burst of

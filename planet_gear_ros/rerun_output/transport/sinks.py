@@ -42,8 +42,8 @@ import weakref
 
 from planet_gear_ros.recording_policy import RRD_MAGIC
 
-from planet_gear_ros.rerun_output.viewer import (kill_group, SinkError, start_viewer,
-                                                 viewer_exit_reason)
+from planet_gear_ros.rerun_output.transport.viewer import (kill_group, SinkError, start_viewer,
+                                                           viewer_exit_reason)
 
 APPLICATION_ID = 'planet_gear_ros'
 FLUSH_TIMEOUT_S = 10.0

@@ -14,8 +14,8 @@ import os
 import uuid
 
 from planet_gear_ros.core.schema import ParameterError
-from planet_gear_ros.rerun_output.sinks import (disconnect, FLUSH_TIMEOUT_S, load_rerun,
-                                                new_stream, os_reason, quarantine)
+from planet_gear_ros.rerun_output.transport.sinks import (disconnect, FLUSH_TIMEOUT_S, load_rerun,
+                                                          new_stream, os_reason, quarantine)
 
 
 @contextlib.contextmanager

@@ -13,14 +13,14 @@ import subprocess
 import time
 
 from planet_gear_ros.core.response import response_plan
-from planet_gear_ros.rerun_output import sinks
+from planet_gear_ros.rerun_output.transport import sinks
 from planet_gear_ros.rerun_output.layout import drawing_extent, RevisionLog
 from planet_gear_ros.rerun_output.operating_point import log_operating_point
-from planet_gear_ros.rerun_output.sinks import (failure_message, load_rerun, open_sink,
-                                                quarantine, SETTINGS, stalled_reason,
-                                                write_failure)
-from planet_gear_ros.rerun_output.viewer import (kill_group, SinkError, SPAWN_TIMEOUT_S,
-                                                 viewer_exit_reason)
+from planet_gear_ros.rerun_output.transport.sinks import (failure_message, load_rerun, open_sink,
+                                                          quarantine, SETTINGS, stalled_reason,
+                                                          write_failure)
+from planet_gear_ros.rerun_output.transport.viewer import (kill_group, SinkError, SPAWN_TIMEOUT_S,
+                                                           viewer_exit_reason)
 from planet_gear_ros.rerun_output.views import blueprint
 
 # Operating points are flushed at most this often (s).
