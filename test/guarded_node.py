@@ -11,12 +11,12 @@ here instead of connecting anywhere. Recording files open as usual.
 import os
 import sys
 
-from planet_gear_ros.rerun_output.transport import streams as rerun_sink
+from planet_gear_ros.rerun_output.transport.worker import Worker
 from planet_gear_ros.ros.modal_node import main
 
 GUARD_STATUS = 99
 COMMAND = (sys.executable, os.path.abspath(__file__))
-_open = rerun_sink.RerunOutput._open
+_open = Worker._open
 
 
 def _guarded_open(self, kind, setting, ring_radius):
@@ -27,5 +27,5 @@ def _guarded_open(self, kind, setting, ring_radius):
 
 
 if __name__ == '__main__':
-    rerun_sink.RerunOutput._open = _guarded_open
+    Worker._open = _guarded_open
     sys.exit(main())

@@ -19,7 +19,7 @@ from planet_gear_ros.core.response import Excitation
 from planet_gear_ros.rerun_output import mode_names, record_file, RerunOutput
 from planet_gear_ros.rerun_output.transport import sinks, worker
 from planet_gear_ros.rerun_output.layout import FIRST_ROWS, PART_SAMPLES
-from planet_gear_ros.rerun_output.transport.streams import PENDING_LIMIT
+from planet_gear_ros.rerun_output.transport.pending import PENDING_LIMIT
 import pytest
 from rrd_reader import entity_paths, read_rows, read_scalars, read_static, tensor_values
 
@@ -260,7 +260,7 @@ def test_newest_queued_revision_streams_first_and_skipped_ones_keep_their_header
     assert output.wait_first_samples(1, 60) is not None
     skipped = long.replace(pin_stiffness=6e9)
     newest = long.replace(pin_stiffness=7e9, response_duration_s=0.01)
-    with output._condition:             # queued together, as requests that come fast
+    with output._pending.condition:     # queued together, as requests that come fast
         submit(output, 2, skipped)
         submit(output, 3, newest)
     assert output.wait_first_samples(3, 60) is not None
@@ -285,7 +285,7 @@ def test_sink_changes_queued_together_reach_the_sinks_of_their_time(tmp_path):
     base = Parameters(rerun_recording_path=str(first), response_duration_s=0.01)
     submit(output, 0, base)
     assert output.wait_idle(30)
-    with output._condition:             # queued together, as requests that come fast
+    with output._pending.condition:     # queued together, as requests that come fast
         output.submit(0, base.replace(rerun_recording_path=''), modal_analysis(base),
                       reconfigure=True)
         submit(output, 1, base.replace(pin_stiffness=6e9))          # a new file at a.rrd
@@ -316,7 +316,7 @@ def test_a_flood_keeps_the_newest_waiting_revisions_and_logs_the_last_in_full(tm
     flood = PENDING_LIMIT + 5
     short = long.replace(response_duration_s=0.01)
     # Holding the worker's lock: all of them arrive while none is taken.
-    with output._condition:
+    with output._pending.condition:
         for revision in range(1, flood + 1):
             submit(output, revision, short.replace(pin_stiffness=5e9 + revision * 1e7))
     assert output.wait_idle(60)
@@ -507,7 +507,7 @@ def test_a_viewer_that_exits_after_its_stream_broke_is_reported_by_its_exit():
     viewer = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(1); exit(3)'],
                               start_new_session=True)
     sink = sinks.Sink('spawn', True, object(), viewer, viewer_log)
-    output._fail(sink, 'spawn_stream', 'gRPC connection severed')
+    output._worker._fail(sink, 'spawn_stream', 'gRPC connection severed')
     assert log.warnings == ['rerun_spawn: viewer failed: the viewer exited with status 3: '
                             '[ERROR] Failed to open a window: no X server; disabled until '
                             'rerun_spawn is set to false and back to true']

@@ -1,7 +1,7 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-Rerun output of the node: sinks, recording streams, one worker thread.
+Rerun output of the node: the caller side of one worker thread and its sinks.
 
 This package is the only place that imports ``rerun`` (rerun-sdk 0.41), and
 only lazily: importing it costs nothing, and with every sink off rerun is
@@ -54,30 +54,24 @@ step bounded by the time left before its timeout. With the default
 """
 
 import collections
-import threading
-import time
 import uuid
 
 from planet_gear_ros.rerun_output.transport import sinks
-from planet_gear_ros.rerun_output.transport.sinks import APPLICATION_ID, FLUSH_TIMEOUT_S, SETTINGS
+from planet_gear_ros.rerun_output.transport.pending import Pending
+from planet_gear_ros.rerun_output.transport.sinks import APPLICATION_ID, FLUSH_TIMEOUT_S
 from planet_gear_ros.rerun_output.transport.worker import Worker
 
-# Revisions waiting for the worker. Bounds memory (a job holds its spectrum,
-# ~90 kB at 32 planets) and the backlog close() must log, while a burst of
-# up to this many changes is still recorded revision by revision.
-PENDING_LIMIT = 16
 # Revisions one recording file holds. rerun 0.41 keeps per-chunk bookkeeping
 # of an open file in memory until it is finalised (~40 kB per revision header,
 # ~56 kB per response chunk of 16384 samples; ~150 kB per revision logged
 # under a flood), so endless parameter changes would grow the node without
 # bound; at the limit the file is finalised (here: ~75 MB, then freed).
 RECORDING_REVISION_LIMIT = 500
-_NOTHING = object()
 _Job = collections.namedtuple('_Job', 'revision parameters spectrum reconfigure plan '
                                       'operation sensitivities')
 
 
-class RerunOutput(Worker):
+class RerunOutput:
     """
     Owns the Rerun recording streams and one worker thread; never blocks the caller.
 
@@ -100,32 +94,12 @@ class RerunOutput(Worker):
 
     def __init__(self, warn, info=None, flush_timeout_s=FLUSH_TIMEOUT_S,
                  revision_limit=RECORDING_REVISION_LIMIT, files=None):
-        self._warn = warn
-        self._files = files
-        self._info = info or (lambda message: None)
-        self._flush_timeout_s = flush_timeout_s
-        self._revision_limit = revision_limit
-        self._recording_id = f'{APPLICATION_ID}-{uuid.uuid4().hex[:12]}'
-        self._condition = threading.Condition()
-        self._jobs = collections.deque()
-        self._point = None
-        self._extras = collections.deque(maxlen=PENDING_LIMIT)
-        self._point_flushed_s = -float('inf')
-        self._busy = False
-        self._closing = False
-        self._close_deadline = None
-        self._settings = {kind: _NOTHING for kind, _ in SETTINGS}
-        self._sinks = {}
-        self._warned = set()
-        self._healthy_close = True
-        self._stats = {'revisions_logged': 0, 'revisions_superseded': 0, 'chunks_logged': 0,
-                       'revisions_dropped': 0, 'failures': {}}
-        self._first_samples = (-1, None)
-        self._thread = threading.Thread(target=self._run, name='rerun-output', daemon=True)
-        self._thread.start()
+        self._pending = Pending()
+        self._worker = Worker(self._pending, warn, info or (lambda message: None),
+                              flush_timeout_s, revision_limit, files,
+                              f'{APPLICATION_ID}-{uuid.uuid4().hex[:12]}')
+        self._worker.start()
         sinks.register(self)
-
-    # -- caller side -------------------------------------------------------
 
     def submit(self, revision, parameters, spectrum, reconfigure=False, plan=None,
                operation=None, sensitivities=None):
@@ -155,15 +129,8 @@ class RerunOutput(Worker):
             header (:func:`~planet_gear_ros.rerun_output.sensitivity.log_sensitivities`).
 
         """
-        with self._condition:
-            if self._closing:
-                return
-            if len(self._jobs) >= PENDING_LIMIT:
-                self._jobs.popleft()
-                self._stats['revisions_dropped'] += 1
-            self._jobs.append(_Job(int(revision), parameters, spectrum, reconfigure, plan,
-                                   operation, sensitivities))
-            self._condition.notify_all()
+        self._pending.put(_Job(int(revision), parameters, spectrum, reconfigure, plan,
+                               operation, sensitivities))
 
     def submit_point(self, wall_time_s, revision, margin):
         """
@@ -174,11 +141,8 @@ class RerunOutput(Worker):
         parts (:func:`~planet_gear_ros.rerun_output.operating_point.log_operating_point`).
         Nothing is kept while no sink is open.
         """
-        if not self._sinks:
-            return
-        with self._condition:
-            self._point = (wall_time_s, int(revision), margin)
-            self._condition.notify_all()
+        if self._worker.has_sinks:
+            self._pending.put_point((wall_time_s, int(revision), margin))
 
     def submit_log(self, log):
         """
@@ -189,20 +153,11 @@ class RerunOutput(Worker):
         logged); not repeated to sinks opened later. At most PENDING_LIMIT
         wait (the oldest is dropped).
         """
-        with self._condition:
-            self._extras.append(log)
-            self._condition.notify_all()
+        self._pending.put_extra(log)
 
     def wait_idle(self, timeout_s):
         """Return True once no job is queued or running (False on timeout)."""
-        deadline = time.monotonic() + timeout_s
-        with self._condition:
-            while self._jobs or self._busy:
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    return False
-                self._condition.wait(remaining)
-        return True
+        return self._pending.wait_idle(timeout_s)
 
     def wait_first_samples(self, revision, timeout_s):
         """
@@ -216,15 +171,7 @@ class RerunOutput(Worker):
             superseded while queued and logged its header only).
 
         """
-        deadline = time.monotonic() + timeout_s
-        with self._condition:
-            while self._first_samples[0] < revision:
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    return None
-                self._condition.wait(remaining)
-            logged, when = self._first_samples
-        return when if logged == revision else None
+        return self._pending.wait_first_samples(revision, timeout_s)
 
     def close(self, timeout_s=10.0):
         """
@@ -248,18 +195,13 @@ class RerunOutput(Worker):
             True if every stream was finalised and none had failed.
 
         """
-        with self._condition:
-            if not self._closing:
-                self._closing = True
-                self._close_deadline = time.monotonic() + max(timeout_s - 0.2, 0.1)
-                self._condition.notify_all()
-        self._thread.join(timeout_s)
-        if self._thread.is_alive():
-            self._report('close', 'rerun: closing did not finish within '
-                         f'{timeout_s:g} s (a sink hangs); the rest is abandoned')
+        self._pending.request_close(timeout_s)
+        if not self._worker.join(timeout_s):
+            self._worker.report('close', 'rerun: closing did not finish within '
+                                f'{timeout_s:g} s (a sink hangs); the rest is abandoned')
             return False
         sinks.forget(self)
-        return self._healthy_close and not self._stats['failures']
+        return self._worker.healthy and not self._pending.stats()['failures']
 
     @property
     def stats(self):
@@ -275,7 +217,4 @@ class RerunOutput(Worker):
         ``url_stream``, ``spawn_open``, ``spawn_stream``, ``finalise``,
         ``close`` and ``internal``.
         """
-        with self._condition:
-            stats = dict(self._stats)
-            stats['failures'] = dict(self._stats['failures'])
-        return stats
+        return self._pending.stats()

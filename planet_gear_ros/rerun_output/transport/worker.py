@@ -1,15 +1,16 @@
 # Copyright 2026 planet_gear_ros maintainers
 # SPDX-License-Identifier: Apache-2.0
 """
-The worker side of :class:`~.streams.RerunOutput`: what its thread does with the queue.
+The worker of :class:`~.streams.RerunOutput`: its thread and the sinks it holds.
 
 The order of logging, the limits and the failures are described in
 :mod:`.streams`; this module holds the thread's loop, the streaming of one
 revision part by part, the operating point, and opening and finalising the
-sinks.
+sinks. What waits for the thread is :class:`~.pending.Pending`.
 """
 
 import subprocess
+import threading
 import time
 
 from planet_gear_ros.core.response import response_plan
@@ -25,24 +26,69 @@ from planet_gear_ros.rerun_output.views import blueprint
 
 # Operating points are flushed at most this often (s).
 POINT_FLUSH_INTERVAL_S = 1.0
+_NOTHING = object()
 
 
 class Worker:
     """
-    The worker thread's methods; :class:`~.streams.RerunOutput` sets up the state.
+    One thread that logs what waits in ``pending`` to the sinks it opens.
 
-    Expects ``_condition``, ``_jobs``, ``_point``, ``_extras``, ``_point_flushed_s``,
-    ``_busy``, ``_closing``, ``_close_deadline``, ``_settings``, ``_sinks``,
-    ``_warned``, ``_healthy_close``, ``_stats``, ``_first_samples``,
-    ``_warn``, ``_info``, ``_flush_timeout_s``, ``_revision_limit``,
-    ``_files`` (:class:`~.sinks.FileRules`) and ``_recording_id``.
+    Parameters
+    ----------
+    pending : Pending
+        Its queue, shared with the caller (:class:`~.streams.RerunOutput`).
+    warn, info : callable
+        ``warn(str)``: a failure; ``info(str)``: a sink opened or closed.
+    flush_timeout_s : float
+        Longest wait for one part to reach a sink before the sink counts as
+        failed.
+    revision_limit : int
+        Revisions one recording file holds.
+    files : FileRules or None
+        The rules of recording files (:class:`~.sinks.FileRules`).
+    recording_id : str
+        The recording id every stream shares.
+
     """
 
-    def _report(self, kind, message, key=None):
+    def __init__(self, pending, warn, info, flush_timeout_s, revision_limit, files,
+                 recording_id):
+        self._pending = pending
+        self._warn = warn
+        self._info = info
+        self._flush_timeout_s = flush_timeout_s
+        self._revision_limit = revision_limit
+        self._files = files
+        self._recording_id = recording_id
+        self._settings = {kind: _NOTHING for kind, _ in SETTINGS}
+        self._sinks = {}
+        self._warned = set()
+        self._healthy_close = True
+        self._point_flushed_s = -float('inf')
+        self._thread = threading.Thread(target=self._run, name='rerun-output', daemon=True)
+
+    def start(self):
+        """Start the thread."""
+        self._thread.start()
+
+    def join(self, timeout_s):
+        """Wait for the thread to end (after a close request); False if it still runs."""
+        self._thread.join(timeout_s)
+        return not self._thread.is_alive()
+
+    @property
+    def has_sinks(self):
+        """True while a sink is open."""
+        return bool(self._sinks)
+
+    @property
+    def healthy(self):
+        """False once a sink failed or did not finalise."""
+        return self._healthy_close
+
+    def report(self, kind, message, key=None):
         """Count a failure of ``kind``; warn once per ``key``."""
-        with self._condition:
-            failures = self._stats['failures']
-            failures[kind] = failures.get(kind, 0) + 1
+        self._pending.count_failure(kind)
         key = key or (kind, message)
         if key not in self._warned:
             self._warned.add(key)
@@ -64,14 +110,15 @@ class Worker:
         sink.release()
         kill_group(sink.viewer)
         self._healthy_close = False
-        self._report(kind, failure_message(sink.kind, sink.setting, reason),
-                     key=(sink.parameter, sink.setting, kind))
+        self.report(kind, failure_message(sink.kind, sink.setting, reason),
+                    key=(sink.parameter, sink.setting, kind))
 
     def _superseded(self):
         """Return True when a newer revision, a close or a changed open sink waits."""
-        with self._condition:
-            return self._closing or any(
-                not job.reconfigure or self._changes_open_sink(job) for job in self._jobs)
+        with self._pending.condition:
+            return self._pending.closing or any(
+                not job.reconfigure or self._changes_open_sink(job)
+                for job in self._pending.jobs)
 
     def _changes_open_sink(self, job):
         # Clearing or moving rerun_recording_path stops the stream to the
@@ -79,31 +126,18 @@ class Worker:
         return any(getattr(job.parameters, name) != self._settings[kind]
                    for kind, name in SETTINGS if kind in self._sinks)
 
-    def _closing_now(self):
-        with self._condition:
-            return self._closing
-
     def _remaining(self, timeout_s):
         """``timeout_s``, shortened to what is left before the close deadline."""
-        if self._close_deadline is None:
+        deadline = self._pending.close_deadline
+        if deadline is None:
             return timeout_s
-        return max(min(timeout_s, self._close_deadline - time.monotonic()), 0.05)
-
-    def _count(self, name, number=1):
-        with self._condition:
-            self._stats[name] += number
+        return max(min(timeout_s, deadline - time.monotonic()), 0.05)
 
     def _run(self):
         while True:
-            with self._condition:
-                while (not self._jobs and not self._closing and self._point is None
-                       and not self._extras):
-                    self._condition.wait()
-                if not self._jobs and self._closing:
-                    break
-                jobs = list(self._jobs)
-                self._jobs.clear()
-                self._busy = True
+            jobs = self._pending.take()
+            if jobs is None:
+                break
             try:
                 if jobs:
                     self._process(jobs)
@@ -112,19 +146,15 @@ class Worker:
             except Exception as error:  # noqa: B902 - the worker must survive any bug
                 what = (f'revision {jobs[-1].revision}' if jobs
                         else 'the operating point or a queued entry')
-                self._report('internal', f'rerun: logging {what} failed: '
-                             f'{type(error).__name__}: {error}')
+                self.report('internal', f'rerun: logging {what} failed: '
+                            f'{type(error).__name__}: {error}')
             finally:
-                with self._condition:
-                    self._busy = False
-                    self._condition.notify_all()
+                self._pending.done()
         # What was handed over before close (a fit result) still goes into the files.
         self._log_extras()
         for sink in list(self._sinks.values()):
             self._finalise(sink)
-        with self._condition:
-            self._busy = False
-            self._condition.notify_all()
+        self._pending.done()
 
     def _each_sink(self, action, kinds):
         """Run ``action(sink)`` on the sinks of ``kinds``; one that raises fails and is dropped."""
@@ -142,10 +172,10 @@ class Worker:
         if sink.over_budget():
             size = sink.size()
             self._finalise(sink)
-            self._report('file_limit', f'rerun_recording_path: {sink.setting} reached '
-                         f'{size} bytes, the most it may hold (rerun_recording_max_mb, '
-                         'rerun_recording_dir_max_mb); it is finalised and recording stops '
-                         'until rerun_recording_path changes', key=('file_limit', sink.setting))
+            self.report('file_limit', f'rerun_recording_path: {sink.setting} reached '
+                        f'{size} bytes, the most it may hold (rerun_recording_max_mb, '
+                        'rerun_recording_dir_max_mb); it is finalised and recording stops '
+                        'until rerun_recording_path changes', key=('file_limit', sink.setting))
 
     def _check_limit(self):
         """Finalise the recording file once it holds the most revisions it may."""
@@ -206,19 +236,14 @@ class Worker:
 
         if not self._each_sink(first_samples, kinds):
             return
-        with self._condition:
-            self._stats['revisions_logged'] += 1
-            self._stats['chunks_logged'] += 1
-            if not lead.reconfigure:
-                self._first_samples = (lead.revision, time.monotonic())
-            self._condition.notify_all()
+        self._pending.first_samples_logged(None if lead.reconfigure else lead.revision)
         if not self._header(rr, log, kinds):
             return
         for job in skipped:
             if not self._header(rr, self._log(job), kinds):
                 return
-            self._count('revisions_logged')
-            self._count('revisions_superseded')
+            self._pending.count('revisions_logged')
+            self._pending.count('revisions_superseded')
         # Each revision's header is flushed, as its response is: a sink that broke
         # is noticed within the revision that broke it.
         if not self._each_sink(self._flush, kinds):
@@ -232,8 +257,8 @@ class Worker:
         if not kinds:
             return
         if self._header(load_rerun(), self._log(job), kinds):
-            self._count('revisions_logged')
-            self._count('revisions_superseded')
+            self._pending.count('revisions_logged')
+            self._pending.count('revisions_superseded')
             self._each_sink(self._flush, kinds)
 
     def _stream(self, rr, log, parts, kinds):
@@ -241,13 +266,13 @@ class Worker:
         part = next(parts, None)
         while part is not None:
             if self._superseded():
-                self._count('revisions_superseded')
+                self._pending.count('revisions_superseded')
                 return
             if not self._each_sink(lambda sink: log.send(rr, sink.stream, part), kinds):
                 return
-            self._count('chunks_logged')
+            self._pending.count('chunks_logged')
             if self._superseded():              # the newer one's first flush covers this part
-                self._count('revisions_superseded')
+                self._pending.count('revisions_superseded')
                 return
             part = next(parts, None)            # computed while Rerun encodes the last
             if part is not None and self._superseded():
@@ -264,10 +289,9 @@ class Worker:
     def _log_extras(self):
         """Log the entries of ``submit_log`` to every open sink (rerun unused while none is)."""
         while True:
-            with self._condition:
-                if not self._extras:
-                    return
-                log = self._extras.popleft()
+            log = self._pending.take_extra()
+            if log is None:
+                return
             if not self._sinks:
                 continue
             rr = load_rerun()
@@ -279,9 +303,8 @@ class Worker:
 
     def _log_point(self):
         """Log the waiting operating point (if any) to every open sink."""
-        with self._condition:
-            point, self._point = self._point, None
-        if point is None or self._closing_now() or not self._sinks:
+        point = self._pending.take_point()
+        if point is None or self._pending.is_closing() or not self._sinks:
             return
         rr = load_rerun()
         # A flush per point (20 Hz) costs the node several % of a core under
@@ -310,7 +333,7 @@ class Worker:
                 self._finalise(old)
             # While closing only files open (fast), so that queued headers
             # still reach a newly set path; a url may block for seconds.
-            if setting and (kind == 'file' or not self._closing_now()):
+            if setting and (kind == 'file' or not self._pending.is_closing()):
                 self._open(kind, setting, drawing_extent(parameters))
                 if kind in self._sinks:
                     opened.add(kind)
@@ -322,8 +345,8 @@ class Worker:
             sink = open_sink(rr, kind, setting, blueprint(extent), self._recording_id,
                              self._files)
         except SinkError as error:
-            self._report(f'{kind}_open', failure_message(kind, setting, str(error)),
-                         key=(dict(SETTINGS)[kind], setting, 'open'))
+            self.report(f'{kind}_open', failure_message(kind, setting, str(error)),
+                        key=(dict(SETTINGS)[kind], setting, 'open'))
             return
         self._sinks[kind] = sink
         self._info(f'{sink.parameter}: {"writing" if kind == "file" else "streaming to"} '
