@@ -49,6 +49,7 @@ class InstallData(install_data):
 setup(
     name=package_name,
     version='0.1.0',
+    # planet_gear_ros and planet_gear_ros_testing (the tests' and benchmarks' helpers).
     packages=find_packages(exclude=['test', 'test.*', 'bench', 'bench.*']),
     data_files=[
         ('share/ament_index/resource_index/packages',

@@ -24,8 +24,6 @@ import time
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / 'test'))
 
 PING_PERIOD_S = 0.02
 ATTACK_WINDOW_S = 2.0
@@ -38,7 +36,7 @@ LOG_TARGET = 8 << 10
 
 def _run_attack(target, attack, window_s):
     import rclpy
-    from attacks import log_size, rss, snapshot
+    from planet_gear_ros_testing.attacks import log_size, rss, snapshot
     probe = target.probe
     memory, log = rss(target.node.process), log_size(target.node)
     times, pending = [], []
@@ -79,7 +77,7 @@ def main(results_dir, quick=False):
     os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(102, 200)))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     import rclpy
-    from attacks import ATTACKS, start_target
+    from planet_gear_ros_testing.attacks import ATTACKS, start_target
     only = os.environ.get('BENCH_15_ONLY')
     rclpy.init()
     rows, runs = [], {}

@@ -16,14 +16,11 @@ import os
 from pathlib import Path
 import random
 import signal
-import sys
 import tempfile
 import time
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / 'test'))
 
 CHANGES = 200
 
@@ -34,7 +31,7 @@ def main(results_dir, quick=False):
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     import rclpy
     from rclpy.parameter import Parameter
-    from ros_harness import NodeProcess, Probe
+    from planet_gear_ros_testing.ros_harness import NodeProcess, Probe
 
     changes = 50 if quick else CHANGES
     rclpy.init()

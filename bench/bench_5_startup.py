@@ -23,13 +23,11 @@ import time
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / 'test'))
 STAMP = re.compile(r'\[(\d+\.\d+)\] \[modal_node\]: revision 0: spectrum')
 
 
 def _first_publication_s(scratch):
-    from ros_harness import NodeProcess
+    from planet_gear_ros_testing.ros_harness import NodeProcess
     started = time.time()
     process = NodeProcess(scratch)
     try:

@@ -20,11 +20,8 @@ there). The full run then floods 15 s with the sink off, for comparison.
 import os
 from pathlib import Path
 import random
-import sys
 import tempfile
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / 'test'))
 
 CLIENTS = 4
 RATE = 1000.0
@@ -82,7 +79,7 @@ def main(results_dir, quick=False):
     os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(102, 200)))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     import rclpy
-    from flood import run_flood
+    from planet_gear_ros_testing.flood import run_flood
 
     rclpy.init()
     try:

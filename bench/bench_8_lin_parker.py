@@ -23,22 +23,15 @@ Three parts, each against the obvious implementation in the same run:
 Identity of each fast path with its reference is checked on the way.
 """
 
-from pathlib import Path
-import sys
-
 import numpy as np
 import scipy.linalg
+import timing
 
 from planet_gear_ros.core import (frequencies, modal_analysis, Parameters, spectrum_at_speed,
                                   sweep)
 from planet_gear_ros.core.gyroscopic import speed_problem
 from planet_gear_ros.core.spectrum import zero_threshold
-
-import timing
-
-# The published parameter sets live with the tests that check them.
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / 'test'))
-from lin_parker_cases import cooley_parker, CRITICAL_SPEED  # noqa: E402, I100
+from planet_gear_ros_testing.lin_parker_cases import cooley_parker, CRITICAL_SPEED
 
 TARGET_STATIC_US = 60.0
 TARGET_RATE = 200_000.0

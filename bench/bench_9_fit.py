@@ -17,19 +17,14 @@ Benchmark 9 (fit): calibration to measured frequencies, its time and its coverag
   interval, and how many fits end in a wrong pairing (rms residual > 1 %).
 """
 
-from pathlib import Path
-import sys
 import time
 
 import numpy as np
+import timing
 
 from planet_gear_ros.core import Parameters
 from planet_gear_ros.core.design import fit
-
-import timing
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-import design_cases  # noqa: E402  (shared with the coverage test)
+from planet_gear_ros_testing import design_cases  # shared with the coverage test
 
 TARGET_MS = 50.0
 FREE = ('planet_mass', 'ring_inertia', 'pin_stiffness')

@@ -42,7 +42,6 @@ import time
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / 'test'))
 
 RATE_HZ = 1000.0
 WARMUP_S = 3.0
@@ -96,7 +95,7 @@ def _cpu_phase(probe, processes, quick):
 
 def _latency_phase(probe, changes):
     import rclpy
-    from ros_harness import DISCOVERY_TIMEOUT_S
+    from planet_gear_ros_testing.ros_harness import DISCOVERY_TIMEOUT_S
     speeds = {2: 3000.0 * RPM, 0: 3300.0 * RPM}   # ERROR, OK
     latencies, lost = [], 0
     # Start from OK so that the first change is a real one.
@@ -133,7 +132,7 @@ def main(results_dir, quick=False):
     os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(102, 200)))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     import rclpy
-    from ros_harness import NodeProcess, OperationProbe
+    from planet_gear_ros_testing.ros_harness import NodeProcess, OperationProbe
 
     changes = 50 if quick else CHANGES
     rclpy.init()

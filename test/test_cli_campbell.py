@@ -9,21 +9,17 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
+
 from planet_gear_ros.core import modal_analysis, Parameters
 from planet_gear_ros.core.operation.campbell import analyse, SpeedSpectra
 from planet_gear_ros.core.revision import compute_revision
-import pytest
-from rrd_reader import entity_paths, read_rows
+from planet_gear_ros_testing.cli import run_cli
+from planet_gear_ros_testing.rrd_reader import entity_paths, read_rows
 
-ROOT = Path(__file__).resolve().parents[1]
 RERUN = str(Path(sys.executable).with_name('rerun'))
 TWO_PI = 2 * math.pi
 C = 20 / TWO_PI             # paper's defaults: carrier held, sun (20 teeth) driven
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, '-m', 'planet_gear_ros', 'campbell', *args],
-                          capture_output=True, text=True, cwd=ROOT, timeout=60)
 
 
 @pytest.fixture(scope='module')
@@ -32,7 +28,7 @@ def revision():
 
 
 def test_cli_campbell_table_lists_every_critical_speed(revision):
-    run = _cli()
+    run = run_cli('campbell')
     assert run.returncode == 0, run.stderr
     lines = run.stdout.strip().splitlines()
     assert '36 critical speeds in [0, 6000] rpm, 9 excited, 27 suppressed' in lines[0]
@@ -49,7 +45,8 @@ def test_cli_campbell_table_lists_every_critical_speed(revision):
 
 
 def test_cli_campbell_json_is_the_campbell_data(revision):
-    run = _cli('--json', '--set', 'mesh_harmonics=2', '--set', 'campbell_speed_count=11')
+    run = run_cli('campbell', '--json', '--set', 'mesh_harmonics=2',
+                  '--set', 'campbell_speed_count=11')
     assert run.returncode == 0, run.stderr
     data = json.loads(run.stdout)
     speeds = np.linspace(0, 200 * math.pi, 11)
@@ -64,7 +61,7 @@ def test_cli_campbell_json_is_the_campbell_data(revision):
 
 def test_cli_campbell_speed_prints_the_diagnostics_status():
     f13 = modal_analysis(Parameters()).frequencies_hz[12]
-    run = _cli('--speed', '3000')
+    run = run_cli('campbell', '--speed', '3000')
     assert run.returncode == 0, run.stderr
     lines = run.stdout.splitlines()
     # 3000 rpm: f_m = 1000 Hz, 3 f_m = 3000 Hz against mode 13 (rotational).
@@ -73,7 +70,7 @@ def test_cli_campbell_speed_prints_the_diagnostics_status():
     assert float(values['separation margin (%)']) == pytest.approx(
         100 * (3000 - f13) / 3000, abs=1e-3)
     assert values['hardware_id'] == '/modal_node'   # the node's fully qualified name
-    run = _cli('--speed', '1000', '--json')
+    run = run_cli('campbell', '--speed', '1000', '--json')
     status = json.loads(run.stdout)
     assert (status['level_name'], status['values']['nearest mode']) == ('OK', '4')
 
@@ -89,21 +86,21 @@ def test_cli_campbell_speed_prints_the_diagnostics_status():
     (('--out', '/nonexistent-dir/c.rrd'), '--out: cannot write /nonexistent-dir/c.rrd'),
 ])
 def test_cli_campbell_errors_exit_2_with_one_line(args, fragment):
-    run = _cli(*args)
+    run = run_cli('campbell', *args)
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and fragment in lines[0], run.stderr
 
 
 def test_cli_campbell_warns_about_a_turning_carrier():
-    run = _cli('--set', 'held_member=ring')
+    run = run_cli('campbell', '--set', 'held_member=ring')
     assert run.returncode == 0
     assert 'fixed carrier' in run.stderr
 
 
 def test_cli_campbell_out_holds_the_diagram(tmp_path, revision):
     path = tmp_path / 'campbell.rrd'
-    run = _cli('--out', str(path))
+    run = run_cli('campbell', '--out', str(path))
     assert run.returncode == 0, run.stderr
     assert subprocess.run([RERUN, 'rrd', 'verify', str(path)], capture_output=True,
                           timeout=60).returncode == 0

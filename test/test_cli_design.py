@@ -13,13 +13,16 @@ import subprocess
 import sys
 import termios
 
-from design_cases import TABLE_1
 import numpy as np
+import pytest
+
 from planet_gear_ros.core import modal_analysis, Parameters, sweep as batch_sweep
 from planet_gear_ros.core.design import sensitivities
 from planet_gear_ros.core.params_file import load_ros_yaml
-import pytest
-from rrd_reader import entity_paths, read_rows, read_scalars, read_static, tensor_values
+from planet_gear_ros_testing.cli import run_cli
+from planet_gear_ros_testing.design_cases import TABLE_1
+from planet_gear_ros_testing.rrd_reader import (entity_paths, read_rows, read_scalars,
+                                                read_static, tensor_values)
 
 ROOT = Path(__file__).resolve().parents[1]
 RERUN = str(Path(sys.executable).with_name('rerun'))
@@ -29,11 +32,6 @@ MASSES = ('planet_mass', 'sun_mass')
 INERTIAS = ('ring_inertia', 'planet_inertia', 'sun_inertia')
 RADII = ('ring_radius', 'planet_radius', 'sun_radius')
 PRINTED = ('--set', 'planet_mass=42', '--set', 'ring_inertia=200')
-
-
-def _cli(*args, **kwargs):
-    return subprocess.run([sys.executable, '-m', 'planet_gear_ros', *args],
-                          capture_output=True, text=True, cwd=ROOT, timeout=120, **kwargs)
 
 
 def _cluster_means(document, names):
@@ -56,7 +54,7 @@ def test_cli_sensitivity_json_obeys_the_scaling_laws():
     Σ radii + 2 Σ inertias = 0. In a cluster the mean of the one-sided
     derivatives (the trace of C) is linear in ∂K and obeys the same sums.
     """
-    run = _cli('sensitivity', '--json', '--set', 'sun_support_stiffness=1e8')
+    run = run_cli('sensitivity', '--json', '--set', 'sun_support_stiffness=1e8')
     assert run.returncode == 0, run.stderr
     document = json.loads(run.stdout)
     assert document['parameters'][:5] == ['ring_mesh_stiffness', 'sun_mesh_stiffness',
@@ -78,9 +76,9 @@ def test_cli_sensitivity_json_obeys_the_scaling_laws():
 
 
 def test_cli_sensitivity_table_and_csv_agree_with_json():
-    table = _cli('sensitivity', '--normalised')
-    comma = _cli('sensitivity', '--normalised', '--csv')
-    document = json.loads(_cli('sensitivity', '--json').stdout)
+    table = run_cli('sensitivity', '--normalised')
+    comma = run_cli('sensitivity', '--normalised', '--csv')
+    document = json.loads(run_cli('sensitivity', '--json').stdout)
     assert table.returncode == comma.returncode == 0
     lines = table.stdout.splitlines()
     assert lines[0].startswith('sensitivities (p/f) df/dp')
@@ -97,8 +95,8 @@ def test_cli_sensitivity_table_and_csv_agree_with_json():
 
 def test_cli_fit_table_1_writes_a_params_file_the_node_reads(tmp_path):
     out = tmp_path / 'fitted.yaml'
-    run = _cli('fit', '--measured', ','.join(map(str, TABLE_1)), '--free',
-               'planet_mass,ring_inertia', *PRINTED, '--out', str(out), '--json')
+    run = run_cli('fit', '--measured', ','.join(map(str, TABLE_1)), '--free',
+                  'planet_mass,ring_inertia', *PRINTED, '--out', str(out), '--json')
     assert run.returncode == 0, run.stderr
     assert run.stderr == ''  # identifiable: no warning
     result = json.loads(run.stdout)
@@ -115,8 +113,8 @@ def test_cli_fit_table_1_writes_a_params_file_the_node_reads(tmp_path):
 
 
 def test_cli_fit_warns_about_parameters_it_cannot_tell_apart():
-    run = _cli('fit', '--measured', ','.join(map(str, TABLE_1)), '--free',
-               'ring_radius,ring_inertia', '--set', 'ring_inertia=25')
+    run = run_cli('fit', '--measured', ','.join(map(str, TABLE_1)), '--free',
+                  'ring_radius,ring_inertia', '--set', 'ring_inertia=25')
     assert run.returncode == 0, run.stderr
     warnings = run.stderr.strip().splitlines()
     assert len(warnings) == 1 and warnings[0].startswith(
@@ -152,7 +150,7 @@ def test_cli_fit_warns_about_parameters_it_cannot_tell_apart():
      '--rerun: cannot write /nonexistent/s.rrd'),
 ])
 def test_cli_design_errors_exit_2_with_one_line(args, fragment):
-    run = _cli(*args)
+    run = run_cli(*args)
     assert run.returncode == 2
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and fragment in lines[0], run.stderr
@@ -160,8 +158,8 @@ def test_cli_design_errors_exit_2_with_one_line(args, fragment):
 
 def test_cli_sweep_grid_to_csv_and_rerun(tmp_path):
     out, recording = tmp_path / 'sweep.csv', tmp_path / 'sweep.rrd'
-    run = _cli('sweep', '--vary', 'pin_stiffness=1e9:1e10:log:50', '--vary', 'planet_count=3:8',
-               '--chunk', '64', '--out', str(out), '--rerun', str(recording))
+    run = run_cli('sweep', '--vary', 'pin_stiffness=1e9:1e10:log:50', '--vary', 'planet_count=3:8',
+                  '--chunk', '64', '--out', str(out), '--rerun', str(recording))
     assert run.returncode == 0, run.stderr
     # Not a terminal: no progress bar, only the summary.
     assert run.stderr.strip() == f'300 designs, 300 valid, 300 stable: {out}, {recording}'
@@ -197,8 +195,8 @@ def test_cli_random_sweep_plots_points_in_a_scaled_unit(tmp_path):
     args = ('sweep', '--vary', 'planet_mass=20:60:lin', '--vary',
             'radial_mesh_stiffness=-3e9,-4e4', '--random', '200', '--seed', '7',
             '--rerun', str(recording))
-    run = _cli(*args, '--out', str(out))
-    again = _cli(*args[:-2], '--out', '-')
+    run = run_cli(*args, '--out', str(out))
+    again = run_cli(*args[:-2], '--out', '-')
     assert run.returncode == again.returncode == 0, run.stderr
     assert out.read_text() == again.stdout  # the seed fixes the designs
     rows = list(csv.reader(out.read_text().splitlines()))[1:]

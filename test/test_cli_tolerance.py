@@ -4,10 +4,12 @@
 
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from scipy.stats import norm
+
 from planet_gear_ros.cli import main
 from planet_gear_ros.core import ParameterError, Parameters
 from planet_gear_ros.core.design import distributed, tolerance
@@ -16,10 +18,8 @@ from planet_gear_ros.core.operation.campbell import analyse, frequencies_at_spee
 from planet_gear_ros.core.operation.gearing import Gearing
 from planet_gear_ros.core.operation.resonance import WARN
 from planet_gear_ros.core.spectrum import modal_analysis, solve
-import pyarrow.parquet as pq
-import pytest
-from rrd_reader import entity_paths, read_rows, read_static, tensor_values
-from scipy.stats import norm
+from planet_gear_ros_testing.cli import run_cli
+from planet_gear_ros_testing.rrd_reader import entity_paths, read_rows, read_static, tensor_values
 
 PAPER = Parameters()
 #: Mode 9 of the paper's gearbox (2415.8 Hz) is the planets' rotation on their
@@ -29,11 +29,6 @@ INERTIA_MODE = 8
 
 def _run(job):
     return [job.solve(number) for number in range(job.chunks)]
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, '-m', 'planet_gear_ros', *args],
-                          capture_output=True, text=True)
 
 
 def test_a_frequency_as_one_over_root_of_a_lognormal_inertia_has_exact_quantiles():
@@ -170,9 +165,9 @@ def test_bad_tolerances_are_named(option, message):
 
 def test_cli_writes_the_samples_and_the_distributions(tmp_path):
     out, rrd = tmp_path / 'mc.parquet', tmp_path / 'mc.rrd'
-    run = _cli('tolerance', '--tol', 'pin_stiffness=normal:5%', '--tol',
-               'planet_inertia=lognormal:10%', '--samples', '200', '--speed', '1500',
-               '--out', str(out), '--rerun', str(rrd), '--json')
+    run = run_cli('tolerance', '--tol', 'pin_stiffness=normal:5%', '--tol',
+                  'planet_inertia=lognormal:10%', '--samples', '200', '--speed', '1500',
+                  '--out', str(out), '--rerun', str(rrd), '--json')
     assert run.returncode == 0, run.stderr
     summary = json.loads(run.stdout)
     table = pq.read_table(out).to_pydict()

@@ -6,13 +6,13 @@ import collections
 
 import numpy as np
 import pytest
-from sweep_checks import assert_same, row, RTOL
 
 from planet_gear_ros.core import (frequencies, ParameterError, Parameters,
                                   modal_analysis, sweep, UnstableError)
 from planet_gear_ros.core.batch import CHUNK, NO_CLASS, SWEEPABLE
 from planet_gear_ros.core.formulations.pust_pesek_radolfova_blocks import block_matrices
 from planet_gear_ros.core.spectrum import CLASSES, zero_threshold
+from planet_gear_ros_testing.sweep_checks import assert_same, row, RTOL
 
 
 def _random_columns(rng, size, counts=(3, 9)):

@@ -4,13 +4,14 @@
 
 import json
 
-import design_cases
-from design_cases import TABLE_1, TABLE_1_ALL
 import numpy as np
-from planet_gear_ros.core import FORMULATIONS, modal_analysis, ParameterError, Parameters
-from planet_gear_ros.core.design import fit, fit_result
 import pytest
 from scipy import stats
+
+from planet_gear_ros.core import FORMULATIONS, modal_analysis, ParameterError, Parameters
+from planet_gear_ros.core.design import fit, fit_result
+from planet_gear_ros_testing import design_cases
+from planet_gear_ros_testing.design_cases import TABLE_1, TABLE_1_ALL
 
 PRINTED = Parameters(planet_mass=42.0, ring_inertia=200.0)
 MASSES = ('planet_mass', 'sun_mass', 'ring_inertia', 'planet_inertia', 'sun_inertia')

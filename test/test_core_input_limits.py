@@ -13,15 +13,15 @@ expanded; the legitimate forms stay accepted.
 import math
 import tracemalloc
 
-from attacks import alias_chain
+import pytest
+
 from planet_gear_ros.core.formulations.planets import MAX_PLANETS
 from planet_gear_ros.core.parameters import Parameters, specs_of
 from planet_gear_ros.core.params_file import (load_ros_yaml, MAX_PARAMS_FILE_BYTES,
                                               parse_text, read_params_file, to_ros_yaml)
 from planet_gear_ros.core.quoting import clip, quote, reason_kind
 from planet_gear_ros.core.schema import coerce, MAX_YAML_DEPTH, ParameterError, TEXT_LIMITS
-import pytest
-from rclpy.parameter import get_parameter_value
+from planet_gear_ros_testing.hostile_yaml import alias_chain
 
 SPECS = specs_of()
 # A bound that the unbounded code broke by orders of magnitude (157 MB reasons).
@@ -30,7 +30,8 @@ REASON_LIMIT = 400
 
 def ros_value(text):
     """Return what ``ros2 param set`` sends for ``text``, as rclpy hands it to the node."""
-    message = get_parameter_value(text)
+    # Only the tests that build values this way need ROS 2 (skipped without it).
+    message = pytest.importorskip('rclpy.parameter').get_parameter_value(text)
     return {1: message.bool_value, 2: message.integer_value, 3: message.double_value,
             4: message.string_value, 6: list(message.bool_array_value),
             7: list(message.integer_array_value), 8: list(message.double_array_value),

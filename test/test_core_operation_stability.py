@@ -12,12 +12,10 @@ on both sides of it.
 
 import json
 import math
-from pathlib import Path
-import subprocess
-import sys
 
-from lin_parker_cases import cooley_parker, lin_parker
 import numpy as np
+import pytest
+
 from planet_gear_ros.core import UnstableError
 from planet_gear_ros.core.gyroscopic import spectrum_at_speed
 from planet_gear_ros.core.operation.diagnostics import (critical_speed_rows,
@@ -25,9 +23,9 @@ from planet_gear_ros.core.operation.diagnostics import (critical_speed_rows,
 from planet_gear_ros.core.operation.resonance import ERROR, SpeedError
 from planet_gear_ros.core.params_file import to_ros_yaml
 from planet_gear_ros.core.revision import compute_revision
-import pytest
+from planet_gear_ros_testing.cli import run_cli
+from planet_gear_ros_testing.lin_parker_cases import cooley_parker, lin_parker
 
-ROOT = Path(__file__).resolve().parents[1]
 #: Past the flutter of either set (README: 50000 rad/s for the 1999 example).
 FAST = 50000.0
 
@@ -134,11 +132,6 @@ def test_a_stable_range_has_no_limit():
     assert stability_values(None) == ()
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, '-m', 'planet_gear_ros', 'campbell', *args],
-                          capture_output=True, text=True, cwd=ROOT, timeout=120)
-
-
 @pytest.mark.parametrize('case', ['lin_parker_1999', 'cooley_parker'])
 def test_cli_prints_up_to_the_limit_and_exits_2(case, tmp_path):
     if case == 'lin_parker_1999':
@@ -148,7 +141,7 @@ def test_cli_prints_up_to_the_limit_and_exits_2(case, tmp_path):
         params = tmp_path / 'cooley_parker.yaml'
         params.write_text(to_ros_yaml(cooley_parker()))
     limit = compute_revision(values).operation.stability_limit
-    result = _cli('--params', str(params), '--set', f'max_input_speed={FAST:g}')
+    result = run_cli('campbell', '--params', str(params), '--set', f'max_input_speed={FAST:g}')
     assert result.returncode == 2
     errors = [line for line in result.stderr.splitlines() if not line.startswith('warning:')]
     assert len(errors) == 1 and errors[0].startswith('error: max_input_speed: must stay below')

@@ -15,6 +15,7 @@ from planet_gear_ros.core import (DEFAULT_MODEL, FORMULATIONS, load_ros_yaml, mo
 from planet_gear_ros.core.formulations import PustPesekRadolfova
 from planet_gear_ros.core.parameters import COMMON_SCHEMA
 from planet_gear_ros.core.params_file import to_markdown_table, to_ros_yaml
+from planet_gear_ros_testing.cli import run_cli
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'config' / 'gearbox.yaml'
@@ -140,13 +141,8 @@ def test_params_file_errors_name_the_file(tmp_path):
     assert load_ros_yaml(wildcard) == {'pin_stiffness': 6.0e9}
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, '-m', 'planet_gear_ros', *args],
-                          capture_output=True, text=True, cwd=ROOT, timeout=60)
-
-
 def test_cli_json_matches_the_core():
-    run = _cli('spectrum', '--params', str(CONFIG), '--set', 'pin_stiffness=6e9', '--json')
+    run = run_cli('spectrum', '--params', str(CONFIG), '--set', 'pin_stiffness=6e9', '--json')
     assert run.returncode == 0, run.stderr
     document = json.loads(run.stdout)
     expected = modal_analysis(Parameters(pin_stiffness=6e9))
@@ -160,7 +156,7 @@ def test_cli_json_matches_the_core():
 
 
 def test_cli_table_lists_every_mode():
-    run = _cli('spectrum')
+    run = run_cli('spectrum')
     assert run.returncode == 0
     rows = run.stdout.strip().splitlines()[1:]
     assert len(rows) == 16
@@ -175,7 +171,7 @@ def test_cli_table_lists_every_mode():
     (('--params', 'missing.yaml'), 'missing.yaml: no such file'),
 ])
 def test_cli_errors_exit_2_with_one_line(args, fragment):
-    run = _cli('spectrum', *args)
+    run = run_cli('spectrum', *args)
     assert run.returncode == 2
     assert run.stdout == ''
     lines = run.stderr.strip().splitlines()
@@ -183,7 +179,7 @@ def test_cli_errors_exit_2_with_one_line(args, fragment):
 
 
 def test_cli_config_prints_the_yaml():
-    run = _cli('config', '--set', 'planet_count=5')
+    run = run_cli('config', '--set', 'planet_count=5')
     assert run.returncode == 0
     assert 'planet_count: 5' in run.stdout
     assert run.stdout == to_ros_yaml(Parameters(planet_count=5))

@@ -2,47 +2,15 @@
 # SPDX-License-Identifier: Apache-2.0
 """Property-based campaign: any input gives a valid spectrum or a named error."""
 
-import math
-
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 
 from planet_gear_ros.core import (ParameterError, Parameters, SCHEMA, SPECS, UnstableError,
                                   solve)
-
-NASTY_FLOATS = st.sampled_from([math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e-300,
-                                -1e-300, 1e300, -1e300, 5e-324])
-WRONG_TYPES = st.one_of(st.text(max_size=5), st.none(), st.booleans(),
-                        st.lists(st.floats(), max_size=3),
-                        st.dictionaries(st.text(), st.integers(), max_size=1))
-
-
-def _plausible(spec):
-    """Values inside the schema bounds, on a log scale where the range is wide."""
-    if spec.low > 0 and spec.high / spec.low > 100:
-        return st.floats(math.log10(spec.low), math.log10(spec.high)).map(lambda e: 10.0 ** e)
-    return st.floats(spec.low, spec.high)
-
-
-def _value(spec):
-    if spec.kind == 'int':
-        return st.one_of(st.integers(-5, 100), WRONG_TYPES, NASTY_FLOATS)
-    if spec.kind == 'float':
-        return st.one_of(_plausible(spec), _plausible(spec), NASTY_FLOATS, st.integers(-10, 10),
-                         WRONG_TYPES)
-    if spec.kind == 'float_array':
-        angle = st.one_of(st.floats(-360, 360), NASTY_FLOATS, st.sampled_from([0.0, 90.0]))
-        return st.one_of(st.just([]), st.lists(angle, max_size=40), WRONG_TYPES)
-    if spec.kind == 'str':
-        return st.one_of(st.text(max_size=10), WRONG_TYPES)
-    if spec.kind == 'str_array':
-        name = st.one_of(st.sampled_from([s.name for s in SCHEMA]), st.text(max_size=10))
-        return st.one_of(st.just([]), st.lists(name, max_size=4), WRONG_TYPES)
-    return st.one_of(st.booleans(), WRONG_TYPES)
-
+from planet_gear_ros_testing.strategies import any_value, plausible_value
 
 GEARBOX = [spec for spec in SCHEMA if spec.group == 'gearbox']
-OVERRIDES = st.fixed_dictionaries({}, optional={spec.name: _value(spec) for spec in SCHEMA})
+OVERRIDES = st.fixed_dictionaries({}, optional={spec.name: any_value(spec) for spec in SCHEMA})
 
 
 @st.composite
@@ -89,7 +57,7 @@ def test_any_input_gives_a_valid_spectrum_or_a_named_error(overrides):
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.fixed_dictionaries({spec.name: _plausible(spec) for spec in GEARBOX
+@given(st.fixed_dictionaries({spec.name: plausible_value(spec) for spec in GEARBOX
                               if spec.kind == 'float'}), st.integers(1, 12))
 def test_plausible_gearboxes_are_solved_or_reported_unstable(values, count):
     _check(dict(values, planet_count=count))

@@ -12,10 +12,11 @@ from pathlib import Path
 import subprocess
 import sys
 
-from lin_parker_cases import cooley_parker, lin_parker
 import numpy as np
-from planet_gear_ros.core.gyroscopic import spectrum_at_speed, unconstrained_frequencies
 import pytest
+
+from planet_gear_ros.core.gyroscopic import spectrum_at_speed, unconstrained_frequencies
+from planet_gear_ros_testing.lin_parker_cases import cooley_parker, lin_parker
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEED = 3000.0

@@ -17,8 +17,6 @@ the transcriptions and the model agree.
 """
 
 from hypothesis import given, settings, strategies as st
-from lin_parker_cases import (class_fractions, clusters, cooley_parker, lin_parker, matrices,
-                              static_modes, weighted)
 import numpy as np
 import pytest
 
@@ -26,6 +24,8 @@ from planet_gear_ros.core import CLASSES, modal_analysis, ParameterError, sweep
 from planet_gear_ros.core.formulations.base import _Shifted, COMPLEX_STEP
 from planet_gear_ros.core.formulations.lin_parker import planet_angles
 from planet_gear_ros.core.operation.gearing import parameter_warnings
+from planet_gear_ros_testing.lin_parker_cases import (class_fractions, clusters, cooley_parker,
+                                                      lin_parker, matrices, static_modes, weighted)
 
 # Lin & Parker (1999), Table 2: natural frequencies (Hz) of the example system of
 # their Table 1 (the schema defaults). Rotational modes are simple, translational

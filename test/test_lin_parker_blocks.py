@@ -6,16 +6,17 @@ import collections
 from fractions import Fraction
 import math
 
-from lin_parker_cases import cooley_parker, lin_parker, matrices, static_modes, weighted
 import numpy as np
 import pytest
-from sweep_checks import assert_same, row
 
 from planet_gear_ros.core import frequencies, mistune, modal_analysis, ParameterError, sweep
 from planet_gear_ros.core.batch import sweepable
 from planet_gear_ros.core.formulations import lin_parker_blocks as blocks
 from planet_gear_ros.core.formulations.lin_parker_speed_blocks import block_matrices
 from planet_gear_ros.core.spectrum import CLASSES, zero_threshold
+from planet_gear_ros_testing.lin_parker_cases import (cooley_parker, lin_parker, matrices,
+                                                      static_modes, weighted)
+from planet_gear_ros_testing.sweep_checks import assert_same, row
 
 STIFFNESSES = ('sun_mesh_stiffness', 'ring_mesh_stiffness', 'planet_bearing_stiffness',
                'carrier_bearing_stiffness', 'ring_bearing_stiffness', 'sun_bearing_stiffness',

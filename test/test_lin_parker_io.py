@@ -4,29 +4,23 @@
 
 import json
 from pathlib import Path
-import subprocess
-import sys
 
-from lin_parker_cases import CRITICAL_SPEED, lin_parker
 import numpy as np
 import pytest
-from rrd_reader import entity_paths, read_rows, read_scalars
 
 from planet_gear_ros.core import modal_analysis, spectrum_at_speed
 from planet_gear_ros.core.params_file import to_markdown_table
 from planet_gear_ros.rerun_output.drawing import Drawing
+from planet_gear_ros_testing.cli import run_cli
+from planet_gear_ros_testing.lin_parker_cases import CRITICAL_SPEED, lin_parker
+from planet_gear_ros_testing.rrd_reader import entity_paths, read_rows, read_scalars
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / 'config' / 'lin_parker_1999.yaml'
 
 
-def _cli(*args):
-    return subprocess.run([sys.executable, '-m', 'planet_gear_ros', *args],
-                          capture_output=True, text=True, cwd=ROOT, timeout=120)
-
-
 def test_cli_spectrum_of_the_params_file_is_the_core_spectrum():
-    run = _cli('spectrum', '--params', str(CONFIG), '--json')
+    run = run_cli('spectrum', '--params', str(CONFIG), '--json')
     assert run.returncode == 0, run.stderr
     document = json.loads(run.stdout)
     expected = modal_analysis(lin_parker())
@@ -35,14 +29,15 @@ def test_cli_spectrum_of_the_params_file_is_the_core_spectrum():
     assert len(document['dof_labels']) == 21 and document['dof_labels'][9] == 'zeta_1'
     assert [c['multiplicity'] for c in document['clusters']] == [
         c.multiplicity for c in expected.clusters]
-    table = _cli('spectrum', '--params', str(CONFIG))
+    table = run_cli('spectrum', '--params', str(CONFIG))
     rows = table.stdout.strip().splitlines()[1:]
     assert len(rows) == 21 and rows[1].split()[1:4] == ['727.27', '2', 'translational']
 
 
 def test_cli_spectrum_at_a_carrier_speed():
     speed = float(0.5 * CRITICAL_SPEED)
-    run = _cli('spectrum', '--params', str(CONFIG), '--set', f'carrier_speed={speed!r}', '--json')
+    run = run_cli('spectrum', '--params', str(CONFIG), '--set', f'carrier_speed={speed!r}',
+                  '--json')
     assert run.returncode == 0, run.stderr
     document = json.loads(run.stdout)
     expected = spectrum_at_speed(lin_parker(), speed)
@@ -51,25 +46,25 @@ def test_cli_spectrum_at_a_carrier_speed():
                                                        rel=1e-12, abs=1e-9)
     # Forward and backward whirl: the translational pairs split.
     assert {c['multiplicity'] for c in document['clusters']} == {1}
-    table = _cli('spectrum', '--params', str(CONFIG), '--set', 'carrier_speed=1000')
+    table = run_cli('spectrum', '--params', str(CONFIG), '--set', 'carrier_speed=1000')
     lines = table.stdout.strip().splitlines()
     assert lines[0].startswith('# at carrier speed 1000 rad/s (9549.3 rpm)')
     assert len(lines) == 2 + 21
 
 
 def test_cli_reports_an_unstable_speed_in_one_line():
-    run = _cli('spectrum', '--params', str(CONFIG), '--set', 'carrier_speed=30000')
+    run = run_cli('spectrum', '--params', str(CONFIG), '--set', 'carrier_speed=30000')
     assert run.returncode == 2 and run.stdout == ''
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and 'unstable at carrier speed 30000 rad/s' in lines[0]
 
 
 def test_cli_config_prints_the_lin_parker_schema():
-    run = _cli('config', '--set', 'model=lin_parker', '--markdown')
+    run = run_cli('config', '--set', 'model=lin_parker', '--markdown')
     assert run.returncode == 0
     assert run.stdout == to_markdown_table('lin_parker')
     assert '| `ring_torsional_stiffness` | k_ru | N/m | `1e+09` |' in run.stdout
-    yaml = _cli('config', '--set', 'model=lin_parker')
+    yaml = run_cli('config', '--set', 'model=lin_parker')
     assert yaml.stdout == CONFIG.read_text(encoding='utf-8')
 
 
@@ -102,8 +97,8 @@ def test_drawing_turns_planet_coordinates_into_the_drawing_axes():
 
 def test_cli_record_draws_carrier_ring_sun_and_planets(tmp_path):
     path = tmp_path / 'lin_parker.rrd'
-    run = _cli('record', '--params', str(CONFIG), '--set', 'response_duration_s=0.002',
-               '--out', str(path))
+    run = run_cli('record', '--params', str(CONFIG), '--set', 'response_duration_s=0.002',
+                  '--out', str(path))
     assert run.returncode == 0, run.stderr
     bodies = ['/gearbox/carrier', '/gearbox/ring', '/gearbox/sun'] + [
         f'/gearbox/planets/{i}' for i in range(1, 5)]

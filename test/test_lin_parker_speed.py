@@ -4,8 +4,6 @@
 
 import dataclasses
 
-from lin_parker_cases import (class_fractions, clusters, cooley_parker, CRITICAL_SPEED,
-                              lin_parker, matrices, solve_matrices, static_modes, weighted)
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -14,6 +12,9 @@ from planet_gear_ros.core import (frequencies, frequencies_at_speed, modal_analy
                                   spectrum_at_speed, UnstableAtSpeedError, UnstableError)
 from planet_gear_ros.core.gyroscopic import SpeedProblem, speed_problem
 from planet_gear_ros.core.revision import compute_revision
+from planet_gear_ros_testing.lin_parker_cases import (class_fractions, clusters, cooley_parker,
+                                                      CRITICAL_SPEED, lin_parker, matrices,
+                                                      solve_matrices, static_modes, weighted)
 
 SPEED = 0.5 * CRITICAL_SPEED   # well inside the stable range of Cooley & Parker's system
 

@@ -7,11 +7,15 @@ import signal
 
 import numpy as np
 import pytest
-from rcl_interfaces.msg import ParameterType
 
-from planet_gear_ros.core import Parameters, modal_analysis
-from ros_harness import CONFIG, expected_frequencies, LATCHED, NodeProcess, Probe  # noqa: I100
-from std_msgs.msg import Float64MultiArray
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+from rcl_interfaces.msg import ParameterType  # noqa: E402
+from std_msgs.msg import Float64MultiArray  # noqa: E402
+
+from planet_gear_ros.core import Parameters, modal_analysis  # noqa: E402
+from planet_gear_ros_testing.ros_harness import (  # noqa: E402
+    CONFIG, expected_frequencies, LATCHED, NodeProcess, Probe)
 
 
 pytestmark = pytest.mark.usefixtures('ros')

@@ -14,10 +14,14 @@ the launcher: one line on stderr, exit status 2.
 
 import time
 
-from attacks import (alias_chain, ATTACKS, log_size, RECORDING_MAX_MB, rss, snapshot,
-                     start_target)
 import pytest
-from ros_harness import CONFIG, NodeProcess  # noqa: I100
+
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+from planet_gear_ros_testing.attacks import (  # noqa: E402
+    ATTACKS, log_size, RECORDING_MAX_MB, rss, snapshot, start_target)
+from planet_gear_ros_testing.hostile_yaml import alias_chain  # noqa: E402
+from planet_gear_ros_testing.ros_harness import CONFIG, NodeProcess  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures('ros')
 MB = 1 << 20

@@ -15,11 +15,15 @@ import signal
 
 import numpy as np
 import pytest
-from std_msgs.msg import Float64MultiArray, String
 
-from planet_gear_ros.core import FORMULATIONS, modal_analysis, Parameters
-from planet_gear_ros.core.design import continuous_parameters, sensitivities
-from ros_harness import LATCHED, NodeProcess, Probe, ROOT  # noqa: I100
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+from std_msgs.msg import Float64MultiArray, String  # noqa: E402
+
+from planet_gear_ros.core import FORMULATIONS, modal_analysis, Parameters  # noqa: E402
+from planet_gear_ros.core.design import continuous_parameters, sensitivities  # noqa: E402
+from planet_gear_ros_testing.ros_harness import (  # noqa: E402
+    CONFIG_DIR, LATCHED, NodeProcess, Probe)
 
 pytestmark = pytest.mark.usefixtures('ros')
 
@@ -67,7 +71,7 @@ class DesignProbe(Probe):
 def model_node(request, tmp_path):
     """modal_node on the config file of each model; yields (model, process)."""
     model = request.param
-    process = NodeProcess(tmp_path, params_file=ROOT / 'config' / FORMULATIONS[model].config_file)
+    process = NodeProcess(tmp_path, params_file=CONFIG_DIR / FORMULATIONS[model].config_file)
     yield model, process
     if process.process.poll() is None:
         process.stop(signal.SIGKILL)
@@ -183,7 +187,7 @@ def test_invalid_fit_parameters_are_refused_with_the_rule(model_node, design_pro
 
 def test_a_speed_parameter_cannot_be_fitted(ros, tmp_path):
     # Lin & Parker's carrier_speed is continuous but sets a speed, not the model at rest.
-    process = NodeProcess(tmp_path, params_file=ROOT / 'config' / 'lin_parker_1999.yaml')
+    process = NodeProcess(tmp_path, params_file=CONFIG_DIR / 'lin_parker_1999.yaml')
     probe = DesignProbe()
     try:
         probe.wait_for_services()
@@ -291,7 +295,7 @@ def test_fit_apply_makes_the_fit_the_next_revision(model_node, design_probe):
 
 
 def test_a_fit_reaches_the_recording(ros, tmp_path):
-    from rrd_reader import read_rows, tensor_values
+    from planet_gear_ros_testing.rrd_reader import read_rows, tensor_values
     recording = tmp_path / 'fit.rrd'
     process = NodeProcess(tmp_path, '-p', f'rerun_recording_dir:={tmp_path}',
                           '-p', f'rerun_recording_path:={recording.name}',

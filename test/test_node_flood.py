@@ -15,7 +15,7 @@ import os
 
 import pytest
 
-from flood import REFUSED_EVERY, run_flood  # noqa: I100
+from planet_gear_ros_testing.flood import REFUSED_EVERY, run_flood
 
 REQUESTS = int(os.environ.get('PLANET_GEAR_FLOOD_REQUESTS', '150'))
 CLIENTS = 3

@@ -11,12 +11,15 @@ from another node.
 
 import numpy as np
 import pytest
-from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType
-from rclpy.parameter import get_parameter_value
-import yaml
 
-from planet_gear_ros.core import Parameters
-from ros_harness import expected_frequencies  # noqa: I100
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType  # noqa: E402
+from rclpy.parameter import get_parameter_value  # noqa: E402
+import yaml  # noqa: E402
+
+from planet_gear_ros.core import Parameters  # noqa: E402
+from planet_gear_ros_testing.ros_harness import expected_frequencies  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures('ros')
 

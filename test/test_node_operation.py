@@ -14,42 +14,25 @@ import signal
 import numpy as np
 import pytest
 
-from planet_gear_ros.core import Parameters
-from planet_gear_ros.core.operation.diagnostics import critical_speed_rows
-from planet_gear_ros.core.operation.resonance import SpeedError
-from planet_gear_ros.core.revision import compute_revision
-from planet_gear_ros.ros.operation import RefusalLog
-from ros_harness import NodeProcess, OperationProbe  # noqa: I100
-from rrd_reader import read_rows, read_scalars
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+from planet_gear_ros.core import Parameters  # noqa: E402
+from planet_gear_ros.core.operation.diagnostics import critical_speed_rows  # noqa: E402
+from planet_gear_ros.core.operation.resonance import SpeedError  # noqa: E402
+from planet_gear_ros.core.revision import compute_revision  # noqa: E402
+from planet_gear_ros.ros.operation import RefusalLog  # noqa: E402
+from planet_gear_ros_testing.ros_harness import OperationProbe  # noqa: E402
+from planet_gear_ros_testing.rrd_reader import read_rows, read_scalars  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures('ros')
+# The probe fixture (test/conftest.py) of these tests: the gearbox in operation.
+PROBE = OperationProbe
 
 OK, WARN, ERROR, STALE = (bytes([level]) for level in range(4))
 RPM = 2.0 * math.pi / 60.0
 WORKED_EXAMPLE = 3000.0 * RPM          # README: ERROR, 1.8 %, harmonic 3 vs mode 13
 COLUMNS = 7
 Z_SUN = 20
-
-
-@pytest.fixture
-def start(tmp_path):
-    processes = []
-
-    def run(*ros_args):
-        process = NodeProcess(tmp_path, *ros_args)
-        processes.append(process)
-        return process
-    yield run
-    for process in processes:
-        if process.process.poll() is None:
-            process.stop(signal.SIGKILL)
-
-
-@pytest.fixture
-def probe():
-    client = OperationProbe()
-    yield client
-    client.close()
 
 
 def _values(status):
@@ -79,8 +62,8 @@ def _core_message(**changes):
     return critical_speed_rows(compute_revision(Parameters(**changes)).operation.critical_speeds)
 
 
-def test_critical_speeds_message_is_the_core_rows_and_meets_the_spectrum(start, probe):
-    start()
+def test_critical_speeds_message_is_the_core_rows_and_meets_the_spectrum(start_node, probe):
+    start_node()
     probe.spin_until(lambda: probe.critical and probe.frequencies, what='critical_speeds')
     message = probe.critical[0]
     data, dims = _core_message()
@@ -99,8 +82,8 @@ def test_critical_speeds_message_is_the_core_rows_and_meets_the_spectrum(start, 
     assert np.all((speed >= 0) & (speed <= Parameters().max_input_speed))
 
 
-def test_levels_follow_the_separation_margin_of_the_critical_speeds(start, probe):
-    start()
+def test_levels_follow_the_separation_margin_of_the_critical_speeds(start_node, probe):
+    start_node()
     probe.spin_until(lambda: probe.critical, what='critical_speeds')
     rows = _rows(probe.critical[0])
     seen = set()
@@ -124,8 +107,8 @@ def test_levels_follow_the_separation_margin_of_the_critical_speeds(start, probe
     assert rest.level == OK and 'at rest' in rest.message
 
 
-def test_worked_example_at_3000_rpm(start, probe):
-    start()
+def test_worked_example_at_3000_rpm(start_node, probe):
+    start_node()
     status = probe.status_after(lambda: probe.send_speed(WORKED_EXAMPLE), _at(WORKED_EXAMPLE))
     values = _values(status)
     assert status.level == ERROR
@@ -139,8 +122,8 @@ def test_worked_example_at_3000_rpm(start, probe):
     assert status.message.startswith('resonance, margin 1.8 %')
 
 
-def test_stale_before_the_first_speed_and_after_the_timeout(start, probe):
-    start('-p', 'speed_timeout:=0.5')
+def test_stale_before_the_first_speed_and_after_the_timeout(start_node, probe):
+    start_node('-p', 'speed_timeout:=0.5')
     first = probe.next_status(lambda s: True, what='the status without speeds')
     assert first.level == STALE and first.message == 'no input speed received yet'
     probe.status_after(lambda: probe.send_speed(WORKED_EXAMPLE), lambda s: s.level == ERROR)
@@ -152,8 +135,8 @@ def test_stale_before_the_first_speed_and_after_the_timeout(start, probe):
     assert float(values['input speed (rpm)']) == pytest.approx(3000.0)
 
 
-def test_bad_speeds_are_refused_by_name_and_the_last_good_state_stays(start, probe):
-    node = start()
+def test_bad_speeds_are_refused_by_name_and_the_last_good_state_stays(start_node, probe):
+    node = start_node()
     refused = probe.status_after(lambda: probe.send_speed(-1.0), lambda s: s.level != STALE,
                                  what='a refusal before any good speed')
     assert refused.level == WARN
@@ -178,8 +161,8 @@ def test_bad_speeds_are_refused_by_name_and_the_last_good_state_stays(start, pro
     assert node.process.poll() is None
 
 
-def test_a_stream_of_bad_speeds_is_logged_once_per_interval(start, probe):
-    node = start()
+def test_a_stream_of_bad_speeds_is_logged_once_per_interval(start_node, probe):
+    node = start_node()
     probe.status_after(lambda: probe.send_speed(math.nan), lambda s: 'rejected' in _values(s))
     start_s = probe.node.get_clock().now().nanoseconds * 1e-9
     # Hundreds of refusals; the log says so once per WARN_INTERVAL_S (5 s).
@@ -209,8 +192,8 @@ def test_refusal_log_warns_once_per_kind_and_interval():
     ]
 
 
-def test_joint_states_gives_the_speed_of_the_named_joint(start, probe):
-    node = start('-p', 'speed_joint_name:=sun_joint', '-p', 'speed_timeout:=0.5')
+def test_joint_states_gives_the_speed_of_the_named_joint(start_node, probe):
+    node = start_node('-p', 'speed_joint_name:=sun_joint', '-p', 'speed_timeout:=0.5')
     # The sign of a joint velocity is its direction; the margin depends on the magnitude.
     status = probe.status_after(
         lambda: probe.send_joints(['ring_joint', 'sun_joint'], [0.0, -WORKED_EXAMPLE]),
@@ -231,8 +214,8 @@ def test_joint_states_gives_the_speed_of_the_named_joint(start, probe):
     node.wait_for_output("speed sample refused: joint_states: has no joint named 'sun_joint'")
 
 
-def test_other_joints_are_not_refused_while_the_joint_is_current(start, probe):
-    start('-p', 'speed_joint_name:=sun_joint')
+def test_other_joints_are_not_refused_while_the_joint_is_current(start_node, probe):
+    start_node('-p', 'speed_joint_name:=sun_joint')
     # Two publishers on joint_states, each with its own joints.
     turns = iter(range(10 ** 9))
 
@@ -249,8 +232,8 @@ def test_other_joints_are_not_refused_while_the_joint_is_current(start, probe):
         assert status.level == ERROR and 'rejected' not in _values(status), status.message
 
 
-def test_joint_states_is_subscribed_only_while_a_joint_is_named(start, probe):
-    start()
+def test_joint_states_is_subscribed_only_while_a_joint_is_named(start_node, probe):
+    start_node()
     probe.wait_for_services()
     probe.spin_until(lambda: probe.speed.get_subscription_count() == 1,
                      what='the input_speed subscription')
@@ -266,8 +249,8 @@ def test_joint_states_is_subscribed_only_while_a_joint_is_named(start, probe):
                      what='joint_states unsubscribed')
 
 
-def test_a_new_revision_changes_the_live_margins(start, probe):
-    start()
+def test_a_new_revision_changes_the_live_margins(start_node, probe):
+    start_node()
     probe.wait_for_services()
     probe.status_after(lambda: probe.send_speed(WORKED_EXAMPLE), lambda s: s.level == ERROR)
     assert probe.set(margin_error_percent=1.5, diagnostic_hardware_id='rig7')[0].successful
@@ -280,8 +263,8 @@ def test_a_new_revision_changes_the_live_margins(start, probe):
     assert 'exceeds max_input_speed = 200 rad/s' in refused.message
 
 
-def test_one_critical_speeds_message_per_accepted_request(start, probe):
-    start()
+def test_one_critical_speeds_message_per_accepted_request(start_node, probe):
+    start_node()
     probe.wait_for_services()
     probe.spin_until(lambda: probe.critical, what='critical_speeds')
     assert probe.set(mesh_harmonics=2)[0].successful
@@ -298,8 +281,8 @@ def test_one_critical_speeds_message_per_accepted_request(start, probe):
     assert len(probe.critical) == len(probe.frequencies) == 3
 
 
-def test_topics_and_status_follow_the_namespace_and_diagnostics_is_absolute(start):
-    start('-r', '__ns:=/rig1')
+def test_topics_and_status_follow_the_namespace_and_diagnostics_is_absolute(start_node):
+    start_node('-r', '__ns:=/rig1')
     probe = OperationProbe(namespace='/rig1')
     try:
         status = probe.status_after(lambda: probe.send_speed(WORKED_EXAMPLE),
@@ -315,9 +298,9 @@ def test_topics_and_status_follow_the_namespace_and_diagnostics_is_absolute(star
         probe.close()
 
 
-def test_recording_holds_the_campbell_diagram_and_the_operating_point(start, probe, tmp_path):
+def test_recording_holds_the_campbell_diagram_and_the_operating_point(start_node, probe, tmp_path):
     folder = tmp_path / 'rec'
-    node = start('-p', f'rerun_recording_dir:={folder}', '-p', 'rerun_recording_path:=op.rrd')
+    node = start_node('-p', f'rerun_recording_dir:={folder}', '-p', 'rerun_recording_path:=op.rrd')
     # Points reach open sinks only (the recording opens in the Rerun worker).
     node.wait_for_output('rerun_recording_path: writing')
     probe.status_after(lambda: probe.send_speed(WORKED_EXAMPLE), _at(WORKED_EXAMPLE))
@@ -356,8 +339,8 @@ def _isolated_critical_speed(rows, clearance=0.2):
     raise AssertionError('no isolated critical speed')
 
 
-def test_a_raised_level_clears_only_past_the_deadband(start, probe):
-    start()
+def test_a_raised_level_clears_only_past_the_deadband(start_node, probe):
+    start_node()
     probe.wait_for_services()
     probe.spin_until(lambda: probe.critical, what='critical_speeds')
     critical = _isolated_critical_speed(_rows(probe.critical[0]))

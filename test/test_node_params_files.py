@@ -5,10 +5,13 @@
 import signal
 
 import pytest
-import rclpy.node
 
-from planet_gear_ros.core.params_file import load_ros_yaml, section_applies
-from ros_harness import CONFIG, NodeProcess, Probe  # noqa: I100
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+import rclpy.node  # noqa: E402
+
+from planet_gear_ros.core.params_file import load_ros_yaml, section_applies  # noqa: E402
+from planet_gear_ros_testing.ros_harness import CONFIG, NodeProcess, Probe  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures('ros')
 

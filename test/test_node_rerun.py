@@ -11,9 +11,11 @@ import time
 import numpy as np
 import pytest
 
-from planet_gear_ros.core import Parameters, modal_analysis
-from ros_harness import DISCOVERY_TIMEOUT_S, NodeProcess  # noqa: I100
-from rrd_reader import entity_paths, read_rows, tensor_values  # noqa: I100
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+from planet_gear_ros.core import Parameters, modal_analysis  # noqa: E402
+from planet_gear_ros_testing.ros_harness import DISCOVERY_TIMEOUT_S, NodeProcess  # noqa: E402
+from planet_gear_ros_testing.rrd_reader import entity_paths, read_rows, tensor_values  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures('ros')
 RERUN = os.path.join(os.path.dirname(sys.executable), 'rerun')

@@ -7,17 +7,20 @@ import signal
 
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
-import psutil
 import pytest
-from rclpy.parameter import Parameter
 
-from planet_gear_ros.core import (ParameterError, Parameters, SCHEMA, SPECS, modal_analysis,
-                                  UnstableError)
-from planet_gear_ros.core.parameters import complete_coupled
-from planet_gear_ros.core.schema import coerce
-from planet_gear_ros.core.response import check_response
-from ros_harness import NodeProcess, Probe  # noqa: I100
-from test_core_properties import _value  # noqa: I100
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+import psutil  # noqa: E402, I100
+from rclpy.parameter import Parameter  # noqa: E402
+
+from planet_gear_ros.core import (  # noqa: E402
+    ParameterError, Parameters, SCHEMA, SPECS, modal_analysis, UnstableError)
+from planet_gear_ros.core.parameters import complete_coupled  # noqa: E402
+from planet_gear_ros.core.schema import coerce  # noqa: E402
+from planet_gear_ros.core.response import check_response  # noqa: E402
+from planet_gear_ros_testing.ros_harness import NodeProcess, Probe  # noqa: E402
+from planet_gear_ros_testing.strategies import any_value  # noqa: E402
 
 SOAK_CHANGES = int(os.environ.get('PLANET_GEAR_SOAK_CHANGES', '300'))
 # Not the output settings (rerun, fit): a request of those publishes nothing.
@@ -62,7 +65,7 @@ def _core_outcome(parameters, name, value):
 @settings(max_examples=150, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(st.sampled_from(TUNABLE).flatmap(
-    lambda spec: st.tuples(st.just(spec.name), _value(spec))))
+    lambda spec: st.tuples(st.just(spec.name), any_value(spec))))
 def test_every_request_is_answered_like_the_core(live, change):
     process, probe, state = live
     name, value = change

@@ -13,16 +13,20 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.parameter_client import AsyncParameterClient
 
-from guarded_node import COMMAND as GUARDED, GUARD_STATUS  # noqa: I100
-from planet_gear_ros.core import Parameters, modal_analysis
-from planet_gear_ros.core.response import SINK_SETTINGS
-from ros_harness import DISCOVERY_TIMEOUT_S, NodeProcess, Probe  # noqa: I100
-from rrd_reader import read_rows  # noqa: I100
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+
+from planet_gear_ros.core import Parameters, modal_analysis  # noqa: E402
+from planet_gear_ros.core.response import SINK_SETTINGS  # noqa: E402
+from planet_gear_ros_testing.guarded_node import COMMAND as GUARDED, GUARD_STATUS  # noqa: E402
+from planet_gear_ros_testing.ros_harness import (  # noqa: E402
+    DISCOVERY_TIMEOUT_S, NodeProcess, Probe)
+from planet_gear_ros_testing.rrd_reader import read_rows  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures('ros')
 NAMESPACE = '/security'

@@ -10,41 +10,24 @@ of the driven sun; the expected limit is the core's
 """
 
 import math
-import signal
 
-from lin_parker_cases import cooley_parker, lin_parker
 import numpy as np
-from planet_gear_ros.core.params_file import to_ros_yaml
-from planet_gear_ros.core.revision import compute_revision
 import pytest
-from ros_harness import NodeProcess, OperationProbe, ROOT  # noqa: I100
+
+pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
+
+from planet_gear_ros.core.params_file import to_ros_yaml  # noqa: E402
+from planet_gear_ros.core.revision import compute_revision  # noqa: E402
+from planet_gear_ros_testing.lin_parker_cases import cooley_parker, lin_parker  # noqa: E402
+from planet_gear_ros_testing.ros_harness import CONFIG_DIR, OperationProbe  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures('ros')
+# The probe fixture (test/conftest.py) of these tests: the gearbox in operation.
+PROBE = OperationProbe
 
 ERROR = bytes([2])
 FAST = 50000.0
 COLUMNS = 7
-
-
-@pytest.fixture
-def probe():
-    client = OperationProbe()
-    yield client
-    client.close()
-
-
-@pytest.fixture
-def node(tmp_path):
-    processes = []
-
-    def run(params_file, *ros_args):
-        process = NodeProcess(tmp_path, *ros_args, params_file=params_file)
-        processes.append(process)
-        return process
-    yield run
-    for process in processes:
-        if process.process.poll() is None:
-            process.stop(signal.SIGKILL)
 
 
 def _cooley_parker_file(tmp_path):
@@ -85,9 +68,9 @@ def _check_limit(probe, message, limit):
     assert _values(status)['instability'] == 'flutter'
 
 
-def test_node_started_past_the_flutter_of_the_1999_example_runs_and_reports_it(node, probe):
-    process = node(ROOT / 'config' / 'lin_parker_1999.yaml', '-p',
-                   f'max_input_speed:={FAST}')
+def test_node_started_past_the_flutter_of_the_1999_example_runs_and_reports_it(start_node, probe):
+    process = start_node('-p', f'max_input_speed:={FAST}',
+                         params_file=CONFIG_DIR / 'lin_parker_1999.yaml')
     limit = compute_revision(lin_parker(max_input_speed=FAST)).operation.stability_limit
     probe.spin_until(lambda: probe.critical, what='critical_speeds')
     _check_limit(probe, probe.critical[-1], limit)
@@ -96,8 +79,8 @@ def test_node_started_past_the_flutter_of_the_1999_example_runs_and_reports_it(n
 
 
 def test_a_live_set_past_the_flutter_of_cooley_parker_is_accepted_and_reported(
-        node, probe, tmp_path):
-    node(_cooley_parker_file(tmp_path))
+        start_node, probe, tmp_path):
+    start_node(params_file=_cooley_parker_file(tmp_path))
     probe.spin_until(lambda: probe.critical, what='critical_speeds')
     count = len(probe.critical)
     # ros2 param set /modal_node max_input_speed 50000.0

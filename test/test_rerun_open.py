@@ -3,14 +3,15 @@
 """What a recording shows on first open: whole diagrams, data on every timeline, units."""
 
 import numpy as np
+import pytest
+
 from planet_gear_ros.core import Parameters
 from planet_gear_ros.core.operation.campbell import RPM_PER_RAD_S
 from planet_gear_ros.core.revision import compute_revision
 from planet_gear_ros.rerun_output import record_file
 from planet_gear_ros.rerun_output.campbell import CLASS_COLORS, record_campbell
 from planet_gear_ros.rerun_output.campbell_chart import BOUNDS, campbell_chart
-import pytest
-from rrd_reader import read_rows
+from planet_gear_ros_testing.rrd_reader import read_rows
 
 HEADER = ('spectrum/chart/bars', 'spectrum/table', 'parameters', 'gearbox/sun',
           'campbell/chart', 'campbell/chart/modes', 'campbell/table', 'sensitivity/heatmap',

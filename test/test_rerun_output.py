@@ -14,14 +14,16 @@ import threading
 import time
 
 import numpy as np
+import pytest
+
 from planet_gear_ros.core import modal_analysis, Parameters, ParameterError, sampling, simulate
 from planet_gear_ros.core.response import Excitation
 from planet_gear_ros.rerun_output import mode_names, record_file, RerunOutput
 from planet_gear_ros.rerun_output.transport import sinks, worker
 from planet_gear_ros.rerun_output.layout import FIRST_ROWS, PART_SAMPLES
 from planet_gear_ros.rerun_output.transport.pending import PENDING_LIMIT
-import pytest
-from rrd_reader import entity_paths, read_rows, read_scalars, read_static, tensor_values
+from planet_gear_ros_testing.rrd_reader import (entity_paths, read_rows, read_scalars,
+                                                read_static, tensor_values)
 
 ROOT = Path(__file__).resolve().parents[1]
 RERUN = str(Path(sys.executable).with_name('rerun'))

@@ -5,12 +5,13 @@
 import math
 
 import numpy as np
+import pytest
+
 from planet_gear_ros.core import modal_analysis, Parameters
 from planet_gear_ros.core.revision import compute_revision
 from planet_gear_ros.rerun_output import record_file
 from planet_gear_ros.rerun_output.palette import lab
-import pytest
-from rrd_reader import read_rows, read_scalars, read_static
+from planet_gear_ros_testing.rrd_reader import read_rows, read_scalars, read_static
 
 SERIES = ('response/modal', 'response/dof/translations', 'response/dof/rotations')
 

@@ -32,8 +32,10 @@ RELIABLE = QoSProfile(depth=100000, history=HistoryPolicy.KEEP_LAST,
                       durability=DurabilityPolicy.VOLATILE)
 RESEND_PERIOD_S = 0.02
 LAUNCHER = Path(sys.prefix) / 'lib' / 'planet_gear_ros' / 'modal_node'
-ROOT = Path(__file__).resolve().parents[1]
-CONFIG = ROOT / 'config' / 'gearbox.yaml'
+# The node under test is the installed one, and so are its parameter files
+# (this module may be the installed copy too: no path into the source tree).
+CONFIG_DIR = Path(sys.prefix) / 'share' / 'planet_gear_ros' / 'config'
+CONFIG = CONFIG_DIR / 'gearbox.yaml'
 DISCOVERY_TIMEOUT_S = 15.0
 # Transient local to get the latched spectrum, and a deep history so that no
 # message is dropped between two spins of the probe: tests count them.

@@ -15,19 +15,17 @@ counted. Afterwards: every request answered, every accepted one published,
 the last message the spectrum of the node's final parameters, and the
 recording finalised with that newest revision in it.
 
-Used by test/test_node_flood.py (short) and bench/bench_7_flood.py (60 s).
+Used by test/test_node_flood.py (short) and bench/bench_6_flood.py (60 s).
 """
 
 import argparse
 import json
-import os
 from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
 
-HERE = Path(__file__).resolve().parent
 # Client k changes FLOODED[k % 4]; each value stays within 10 % of its default.
 FLOODED = ('pin_stiffness', 'sun_mass', 'planet_mass', 'ring_mesh_stiffness')
 # The observer: one client with the default service QoS, paced, beside the flood.
@@ -164,7 +162,7 @@ def _warm_up(parameters, spin_until, recording):
     """Make :data:`WARM_UP` changes; return once the recording holds the last."""
     from rclpy.parameter import Parameter
 
-    from rrd_reader import read_rows
+    from planet_gear_ros_testing.rrd_reader import read_rows
     for index in range(WARM_UP):
         future = parameters.set_parameters([Parameter(OBSERVED, value=_value(OBSERVED, index))])
         spin_until(future.done, 30.0, f'the answer to warm-up change {index + 1}')
@@ -222,8 +220,8 @@ def run_flood(tmp_path, clients, seconds=0.0, count=0, rate=0.0, namespace='/flo
     from std_msgs.msg import Float64MultiArray
 
     from planet_gear_ros.core import Parameters, modal_analysis
-    from ros_harness import NodeProcess
-    from rrd_reader import read_rows, tensor_values
+    from planet_gear_ros_testing.ros_harness import NodeProcess
+    from planet_gear_ros_testing.rrd_reader import read_rows, tensor_values
 
     folder = tmp_path / 'rec'
     sink = ['-p', 'rerun_recording_path:=flood.rrd'] if record else []
@@ -262,14 +260,13 @@ def run_flood(tmp_path, clients, seconds=0.0, count=0, rate=0.0, namespace='/flo
         spin_until(lambda: received['count'] >= 1 + warm_up, 30.0, 'the warm-up spectra')
         process = psutil.Process(node.process.pid)   # the launcher execs python
         rss = [(time.time(), process.memory_info().rss)]
-        path = [str(HERE)] + [p for p in os.environ.get('PYTHONPATH', '').split(os.pathsep) if p]
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(path))
         commands = [_client_command(tmp_path, namespace, k, rate / clients, seconds, count)
                     for k in range(clients)]
         if observer:
             commands.append(_client_command(tmp_path, namespace, clients, 5.0, seconds,
                                             count // 20 + 1 if count else 0, observer=True))
-        processes = [subprocess.Popen(c, env=env) for c in commands]
+        # A client (this file as a script) imports nothing of this package.
+        processes = [subprocess.Popen(c) for c in commands]
         limit = time.monotonic() + (seconds or count / 20.0) + 120.0
         next_sample = time.monotonic()
         while any(p.poll() is None for p in processes):

@@ -6,7 +6,7 @@ The attacks of issue 21, each one small message or request from a peer on loopba
 Shared by test/test_node_attacks.py (refused, bounded, nothing outside
 changed) and bench/bench_15_attacks.py (the node's answer time to a
 concurrent ``get_parameters`` meanwhile). An attack is ``send(target)``:
-``target`` has ``probe`` (:class:`~ros_harness.OperationProbe`),
+``target`` has ``probe`` (:class:`~.ros_harness.OperationProbe`),
 ``folder`` (the recording directory), ``outside`` (a directory beside it)
 and ``measured`` (a ``measured_frequencies`` publisher); it returns the
 ``set_parameters`` futures it started (answered later), and says with
@@ -21,8 +21,10 @@ from types import SimpleNamespace
 from rcl_interfaces.msg import Parameter as ParameterMsg, ParameterType, ParameterValue
 from rclpy.parameter import get_parameter_value
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from ros_harness import NodeProcess, OperationProbe
 from std_msgs.msg import Float64MultiArray
+
+from planet_gear_ros_testing.hostile_yaml import alias_chain
+from planet_gear_ros_testing.ros_harness import NodeProcess, OperationProbe
 
 #: The bound of one recording file of the node under attack (startup, read-only).
 RECORDING_MAX_MB = 5.0
@@ -82,13 +84,6 @@ def snapshot(folder):
 def log_size(node):
     """Bytes the node has written to stdout and stderr."""
     return node.stdout_path.stat().st_size + node.stderr_path.stat().st_size
-
-
-def alias_chain(levels, width=9):
-    """Return the probe's ``[[&l0 [1,...], &l1 [*l0,...], ...]]``: width**levels leaves."""
-    parts = [f'&l0 [{", ".join(["1"] * width)}]']
-    parts += [f'&l{i} [{", ".join([f"*l{i - 1}"] * width)}]' for i in range(1, levels)]
-    return f'[[{", ".join(parts)}]]'
 
 
 def _text(name, text):
