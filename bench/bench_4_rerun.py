@@ -54,7 +54,7 @@ import rerun as rr
 from planet_gear_ros.core import Parameters, modal_analysis
 from planet_gear_ros.core.response import response_plan
 from planet_gear_ros.rerun_output import RerunOutput, columns, record_file
-from planet_gear_ros.rerun_output.layout import RevisionLog
+from planet_gear_ros.rerun_output.revision_entities import RevisionLog
 duration, path = float(sys.argv[1]), sys.argv[2]
 p = Parameters(response_duration_s=duration)
 spectrum = modal_analysis(p)

@@ -20,7 +20,7 @@ from planet_gear_ros.core import modal_analysis, Parameters, ParameterError, sam
 from planet_gear_ros.core.response import Excitation
 from planet_gear_ros.rerun_output import mode_names, record_file, RerunOutput
 from planet_gear_ros.rerun_output.transport import sinks, worker
-from planet_gear_ros.rerun_output.layout import FIRST_ROWS, PART_SAMPLES
+from planet_gear_ros.rerun_output.revision_entities import FIRST_ROWS, PART_SAMPLES
 from planet_gear_ros.rerun_output.transport.pending import PENDING_LIMIT
 from planet_gear_ros_testing.rrd_reader import (entity_paths, read_rows, read_scalars,
                                                 read_static, tensor_values)

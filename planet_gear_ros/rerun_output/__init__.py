@@ -10,8 +10,8 @@ Rerun output: the spectrum, the simulated response and a drawing of the gearbox.
 
 the modules beside it decide what is logged:
 
-* :mod:`.layout` — what is logged for a revision, and the entity layout;
-* :mod:`.views` — the default blueprint;
+* :mod:`.revision_entities` — what is logged for a revision, and the entity layout;
+* :mod:`.blueprint` — the default blueprint;
 * :mod:`.tables` — the markdown tables (spectrum, parameters, coordinates);
 * :mod:`.drawing` — the drawing's kinematics (no rerun import);
 * :mod:`.chart` — the spectrum chart's geometry (no rerun import);

@@ -8,7 +8,7 @@ colour bar, so the view draws the heat map as an image in a 2-D view, with
 its row labels (mode and frequency), column numbers and a colour key.
 
 Entity layout (per revision, at ``sim_time`` 0 and on the ``revision``
-timeline, like the spectrum of :mod:`.layout`)
+timeline, like the spectrum of :mod:`.revision_entities`)
 ----------------------------------------------------------------------------
 ``sensitivity/heatmap``
     ``Tensor`` of shape (modes, parameters), dimensions named ``mode`` and

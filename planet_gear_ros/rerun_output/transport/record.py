@@ -8,11 +8,11 @@ import uuid
 from planet_gear_ros.core.response import response_plan
 from planet_gear_ros.core.revision import compute_revision
 from planet_gear_ros.core.schema import ParameterError
-from planet_gear_ros.rerun_output.layout import drawing_extent, RevisionLog
+from planet_gear_ros.rerun_output.blueprint import blueprint
+from planet_gear_ros.rerun_output.revision_entities import drawing_extent, RevisionLog
 from planet_gear_ros.rerun_output.transport.sinks import (disconnect, FLUSH_TIMEOUT_S, load_rerun,
                                                           new_stream, os_reason, quarantine,
                                                           stalled_reason)
-from planet_gear_ros.rerun_output.views import blueprint
 
 
 def record_file(parameters, path, flush_timeout_s=FLUSH_TIMEOUT_S):

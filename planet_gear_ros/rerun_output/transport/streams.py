@@ -7,8 +7,8 @@ This package is the only place that imports ``rerun`` (rerun-sdk 0.41), and
 only lazily: importing it costs nothing, and with every sink off rerun is
 never imported. :class:`RerunOutput` serves the node (a worker thread,
 never blocking the caller); :func:`~.record.record_file` serves ``python -m
-planet_gear_ros record``. What is logged is :mod:`..layout`, the default
-blueprint :mod:`..views`, what a sink is and how it fails :mod:`.sinks`,
+planet_gear_ros record``. What is logged is :mod:`..revision_entities`, the default
+blueprint :mod:`..blueprint`, what a sink is and how it fails :mod:`.sinks`,
 the spawned viewer :mod:`.viewer`.
 
 Sinks and failures

@@ -14,15 +14,15 @@ import threading
 import time
 
 from planet_gear_ros.core.response import response_plan
-from planet_gear_ros.rerun_output.transport import sinks
-from planet_gear_ros.rerun_output.layout import drawing_extent, RevisionLog
+from planet_gear_ros.rerun_output.blueprint import blueprint
 from planet_gear_ros.rerun_output.operating_point import log_operating_point
+from planet_gear_ros.rerun_output.revision_entities import drawing_extent, RevisionLog
+from planet_gear_ros.rerun_output.transport import sinks
 from planet_gear_ros.rerun_output.transport.sinks import (failure_message, load_rerun, open_sink,
                                                           quarantine, SETTINGS, stalled_reason,
                                                           write_failure)
 from planet_gear_ros.rerun_output.transport.viewer import (kill_group, SinkError, SPAWN_TIMEOUT_S,
                                                            viewer_exit_reason)
-from planet_gear_ros.rerun_output.views import blueprint
 
 # Operating points are flushed at most this often (s).
 POINT_FLUSH_INTERVAL_S = 1.0
