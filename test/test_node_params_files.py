@@ -2,8 +2,6 @@
 # SPDX-License-Identifier: Apache-2.0
 """Params files at startup: which sections apply (as rcl decides), and what the node says."""
 
-import signal
-
 import pytest
 
 pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
@@ -69,26 +67,20 @@ def test_node_warns_when_no_section_of_a_file_applies(tmp_path, key, ros_args, t
         assert process.stop() == 0
 
 
-def test_node_without_arguments_says_it_runs_on_defaults(tmp_path):
-    process = NodeProcess(tmp_path, params_file=None)
-    try:
-        process.wait_for_output('parameters: built-in defaults (no --params-file, no -p)')
-    finally:
-        process.stop(signal.SIGKILL)
+def test_node_without_arguments_says_it_runs_on_defaults(start_node):
+    process = start_node(params_file=None)
+    process.wait_for_output('parameters: built-in defaults (no --params-file, no -p)')
 
 
-def test_command_line_values_are_named(tmp_path):
-    process = NodeProcess(tmp_path, '-p', 'sun_mass:=26.0')
-    try:
-        values = len(load_ros_yaml(CONFIG))
-        process.wait_for_output(f'({values} values), -p sun_mass')
-    finally:
-        process.stop(signal.SIGKILL)
+def test_command_line_values_are_named(start_node):
+    process = start_node('-p', 'sun_mass:=26.0')
+    values = len(load_ros_yaml(CONFIG))
+    process.wait_for_output(f'({values} values), -p sun_mass')
 
 
-def test_missing_params_file_is_reported_as_missing(tmp_path):
+def test_missing_params_file_is_reported_as_missing(start_node, tmp_path):
     missing = tmp_path / 'missing.yaml'
-    process = NodeProcess(tmp_path, params_file=missing)
+    process = start_node(params_file=missing)
     assert process.wait() == 2
     lines = [line for line in process.output().splitlines() if line.strip()]
     assert lines == [f'modal_node: {missing}: no such file']
