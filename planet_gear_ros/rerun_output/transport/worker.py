@@ -78,12 +78,12 @@ class Worker:
 
     @property
     def has_sinks(self):
-        """True while a sink is open."""
+        """Return True while a sink is open."""
         return bool(self._sinks)
 
     @property
     def healthy(self):
-        """False once a sink failed or did not finalise."""
+        """Return False once a sink failed or did not finalise."""
         return self._healthy_close
 
     def report(self, kind, message, key=None):
