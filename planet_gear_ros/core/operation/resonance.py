@@ -363,8 +363,27 @@ class MarginTable:
                                  if excitable[0, i, j])
             self._rho = [p[0] for p in self._pairs]
         else:
-            self._excitable = excitable
-            self._inverse_k = 1.0 / np.asarray(self.harmonics, dtype=float)[:, None]
+            # f_j / k over interval i and the K x n pairs (harmonic-major), as
+            # the Horner coefficients (S-1, 4, K n) of the offset in the
+            # interval, twice: with the pairs the interval's lower and upper
+            # grid rows excite (the others +inf): a sample's nearest pair is
+            # then one product, a difference and an argmin (numpy's cost per
+            # call, not the arithmetic, is a margin's price at 1 kHz).
+            inverse_k = 1.0 / np.asarray(self.harmonics, dtype=float)
+            per_pair = spectra.coefficients[:, :, None, :] * inverse_k[None, None, :, None]
+            per_pair = per_pair.reshape(len(per_pair), 4, -1)
+            flat = excitable.reshape(len(excitable), -1)
+            self._scaled = [self._masked(per_pair, flat[:-1]), self._masked(per_pair, flat[1:])]
+            self._table = spectra.coefficients.transpose(0, 2, 1).tolist()
+            self._inverse_k = inverse_k.tolist()
+
+    @staticmethod
+    def _masked(per_pair, excited):
+        """Return coefficients (S-1, 4, K n) whose unexcited pairs evaluate to +inf."""
+        scaled = per_pair.copy()
+        scaled[:, :3][np.broadcast_to(~excited[:, None, :], scaled[:, :3].shape)] = 0.0
+        scaled[:, 3][~excited] = np.inf
+        return scaled
 
     def _nothing(self, speed, mesh):
         return Margin(speed, mesh, 0, 0, '', -1, 0.0, 0.0, math.inf, OK)
@@ -390,17 +409,18 @@ class MarginTable:
             critical, k, number, kind, wave, natural = self._pairs[i]
             percent = 100.0 * abs(critical - speed) / speed
         else:
-            _, _, row = self._spectra.locate(speed)
-            natural_all = self._spectra.at(speed)
-            # SM / 100 = |f / (k f_m) - 1|
-            sm = np.abs(natural_all * (self._inverse_k / mesh) - 1.0)
-            sm = np.where(self._excitable[row], sm, np.inf)
-            flat = int(sm.argmin())
-            ki, j = divmod(flat, sm.shape[1])
-            percent = 100.0 * float(sm[ki, j])
-            if percent == math.inf:
+            i, t, row = self._spectra.locate(speed)
+            # SM / 100 = |f / (k f_m) - 1|, least where |f / k - f_m| is.
+            scaled = self._scaled[row - i][i]
+            distance = np.abs(np.array((t * t * t, t * t, t, 1.0)) @ scaled - mesh)
+            flat = int(distance.argmin())
+            if distance[flat] == math.inf:
                 return self._nothing(speed, mesh)
-            k, number, natural = self.harmonics[ki], j + 1, float(natural_all[j])
+            ki, j = divmod(flat, len(self._table[i]))
+            a0, a1, a2, a3 = self._table[i][j]
+            natural = ((a0 * t + a1) * t + a2) * t + a3
+            percent = 100.0 * abs(natural * (self._inverse_k[ki] / mesh) - 1.0)
+            k, number = self.harmonics[ki], j + 1
             kind, wave = self._classes[row][j], self._waves[row][j]
         return Margin(speed, mesh, k, number, kind, wave, natural, k * mesh, percent,
                       margin_level(percent, self.warn_percent, self.error_percent, previous,
