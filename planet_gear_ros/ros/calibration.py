@@ -101,7 +101,8 @@ class Calibration:
     Parameters
     ----------
     node : ModalNode
-        Its ``current`` revision is the start; its ``set_parameters`` applies.
+        Its ``current`` revision is the start; its ``set_parameters`` applies;
+        its ``hand_back`` brings a fit's outcome to the executor's thread.
     submit_log : callable
         ``submit_log(log)`` of the Rerun output
         (:meth:`~planet_gear_ros.rerun_output.RerunOutput.submit_log`).
@@ -121,7 +122,6 @@ class Calibration:
         # converts it (8 MB of doubles cost the executor ~0.15 s).
         create_input_subscription(node, Float64MultiArray, MEASURED_TOPIC, self._on_measured,
                                   MEASURED_QOS, raw=True)
-        self._done = node.create_guard_condition(self._finish)
         self._lock = threading.Lock()
         self._waiting = None
         self._thread = None
@@ -175,10 +175,7 @@ class Calibration:
             outcome = RuntimeError(f'internal error {type(error).__name__}: {error}')
         with self._lock:
             self._outcome = (revision, job, names, outcome)
-        try:
-            self._done.trigger()
-        except Exception:  # noqa: B902 - the node is being destroyed
-            pass
+        self._node.hand_back.call(self._finish)
 
     def _finish(self):
         with self._lock:

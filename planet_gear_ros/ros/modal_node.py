@@ -32,6 +32,7 @@ from planet_gear_ros.recording_policy import needs_response, RecordingPolicy
 from planet_gear_ros.ros.messages import (create_output_publisher, drop_default_event_handlers,
                                           frequencies_message, modes_message,
                                           sensitivities_message)
+from planet_gear_ros.ros.hand_back import HandBack
 from planet_gear_ros.ros.ordered import InOrder
 from planet_gear_ros.ros.parameters import (declare_schema, from_ros, params_files,
                                             read_startup_files, ros_argument_values,
@@ -50,7 +51,6 @@ from std_msgs.msg import Float64MultiArray
 NODE_NAME = 'modal_node'
 ANALYSIS_DELAY_S = 0.05
 ANALYSIS_MAX_DELAY_S = 0.5
-SHUTDOWN_POLL_S = 0.25
 
 
 class ModalNode(Node):
@@ -105,14 +105,12 @@ class ModalNode(Node):
         self._modes = create_output_publisher(self, Float64MultiArray, 'mode_shapes')
         # One publication per accepted request: the set_parameters service
         # applies a request's parameters one by one, each with its own
-        # post-set call; the guard condition runs once after the request.
-        # The forced worker wakes it too (no waitable more for the executor
-        # to walk per speed message).
-        self._changed = self.create_guard_condition(self._on_changed)
+        # post-set call; _on_changed runs once after the request.
+        self.hand_back = HandBack(self)
         self._forced_results = collections.deque()
         self._in_order = InOrder(self._publish_last)
-        self._completion = self.create_timer(ANALYSIS_DELAY_S, self._complete)
-        self._completion.cancel()
+        # Only while a revision waits: the executor walks every timer per speed message.
+        self._completion = None
         # The spectrum first (benchmark 5): what only the rest of the revision
         # or later requests need is set up after it is out; no request is
         # taken before the executor spins.
@@ -256,7 +254,7 @@ class ModalNode(Node):
         for note in self._request.notes:
             self.get_logger().info(note)
         self._pending = self.current
-        self._changed.trigger()
+        self.hand_back.call(self._on_changed)
 
     def _on_changed(self):
         self._publish_forced()
@@ -302,12 +300,16 @@ class ModalNode(Node):
             self._waiting_since = now
         # A quiet spell of ANALYSIS_DELAY_S, bounded: restart the delay only
         # while the first waiting revision is young.
-        if now - self._waiting_since < ANALYSIS_MAX_DELAY_S or self._completion.is_canceled():
+        if self._completion is None:
+            self._completion = self.create_timer(ANALYSIS_DELAY_S, self._complete)
+        elif now - self._waiting_since < ANALYSIS_MAX_DELAY_S:
             self._completion.reset()
 
     def _complete(self):
         """Complete the revision published last and publish the rest of it."""
-        self._completion.cancel()
+        if self._completion is not None:
+            self.destroy_timer(self._completion)
+            self._completion = None
         revision, self._unanalysed, self._waiting_since = self._unanalysed, None, None
         if revision is None:
             return
@@ -343,7 +345,7 @@ class ModalNode(Node):
     def _forced_done(self, revision, forced):
         """In the forced worker's thread: hand the result to the executor's thread."""
         self._forced_results.append((revision, forced))
-        self._changed.trigger()
+        self.hand_back.call(self._on_changed)
 
     def _publish_forced(self):
         while self._forced_results:
@@ -391,10 +393,6 @@ class ModalNode(Node):
         return destroyed
 
 
-def _wake():
-    """Do nothing: the timer's wake-up is what counts (see :func:`main`)."""
-
-
 def main(args=None):
     """Run ``modal_node`` until Ctrl-C or SIGTERM; return the exit status."""
     argv = sys.argv if args is None else args
@@ -420,11 +418,11 @@ def main(args=None):
         executor.add_node(node)
         # Not executor.spin() alone: once in ~10 signalled runs under load
         # its wait was not woken although the signal had shut the context
-        # down. A timer wakes the wait every 0.25 s, so ok() is checked at
-        # least that often. (Not spin_once(timeout_sec=...): rclpy creates
-        # and destroys an rcl timer for every such wait, a tenth of its own
-        # cost per message under a 1 kHz speed stream.)
-        node.create_timer(SHUTDOWN_POLL_S, _wake)
+        # down. The status timer (operation.CHECK_PERIOD_S, 0.1 s) wakes the
+        # wait, so ok() is checked at least that often; no timer of its own
+        # (the executor walks each per speed message, see hand_back). (Not
+        # spin_once(timeout_sec=...): rclpy creates and destroys an rcl timer
+        # for every such wait.)
         while rclpy.ok():
             executor.spin_once()
     except StartupError as error:

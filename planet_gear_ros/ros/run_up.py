@@ -15,7 +15,7 @@ natural_hz_std, zeta, zeta_std, lines; dimensions ``mode`` and
 IDENTIFIED_COLUMNS), logs one INFO line, hands Rerun the curves
 (:mod:`planet_gear_ros.rerun_output.measured`) and, with ``fit_from_runup``
 and ``fit_parameters``, the frequencies weighted by 1/std to the
-calibration, in the executor's thread (a guard condition).
+calibration, in the executor's thread (:mod:`.hand_back`).
 """
 
 import math
@@ -63,8 +63,8 @@ class RunUpIdentifier:
     Parameters
     ----------
     node : ModalNode
-        Owner of the publisher, the guard condition and the logger; its
-        ``parameters`` are read for ``fit_from_runup``.
+        Owner of the publisher and the logger; its ``parameters`` are read
+        for ``fit_from_runup``; its ``hand_back`` runs the fit's hand-over.
     submit_log : callable, optional
         ``RerunOutput.submit_log``.
     submit_fit : callable, optional
@@ -88,9 +88,8 @@ class RunUpIdentifier:
         self._closing = False
         self._modes = None
         self.identifications = 0
-        # The calibration is the executor's: a fit is handed over through a guard condition.
+        # The calibration is the executor's: a fit is handed over (node.hand_back).
         self._fit_job = None
-        self._fit_guard = node.create_guard_condition(self._hand_over_fit)
         self._thread = threading.Thread(target=self._run, name='run_up_identification',
                                         daemon=True)
         self._thread.start()
@@ -148,7 +147,7 @@ class RunUpIdentifier:
         if modes and current.fit_from_runup and current.fit_parameters \
                 and self._submit_fit is not None:
             self._fit_job = fit_inputs(modes)
-            self._fit_guard.trigger()
+            self._node.hand_back.call(self._hand_over_fit)
 
     def _hand_over_fit(self):
         job, self._fit_job = self._fit_job, None
