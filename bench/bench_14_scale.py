@@ -4,17 +4,23 @@
 Benchmark 14 (scale): the sweep on Dask, Parquet against CSV, the tolerance Monte Carlo.
 
 * the same grid of 10⁶ designs (10⁵ with ``--quick``; pin_stiffness ×
-  planet_mass, N = 4, 16 modes, chunks of 16 384) solved in this process
+  planet_mass, N = 4, 16 modes, chunks of 16 384) swept in this process
   and on a local Dask cluster of 2 worker processes (``sweep --workers 2``),
-  in interleaved rounds (medians): designs per second, the speed-up (target
-  >= 1.7x on 2 cores) with and without the cluster's start, and the peak
-  resident memory of each worker; 2 plain processes (``concurrent.futures``,
-  results not returned) show what the machine's cores give at that moment,
-  the CPU seconds of the work here and on the cluster (workers, and this
-  process's client and scheduler) the speed-up 2 idle cores would allow
-  (the wall-clock ratio suffers from the load of other processes, the CPU
-  seconds much less); the same with a Parquet dataset (``--out
-  DIR.parquet/``), each chunk written where it is solved;
+  in interleaved rounds (medians; a speed-up is the median of the rounds'
+  ratios), two ways:
+
+  - to a Parquet dataset (``--out DIR.parquet/``, the issue's output: a
+    file per chunk, written where the chunk is solved): the speed-up
+    (target >= 1.7x on 2 cores);
+  - with every chunk's results brought to this process (what a CSV file
+    or a single Parquet file written here needs; no writer): designs per
+    second with and without the cluster's start, the peak resident memory
+    of each worker, and the CPU seconds here and on the cluster (workers;
+    this process's client and scheduler), whose ratio is the speed-up 2
+    idle cores would allow (the wall-clock ratio suffers from the load of
+    other processes, the CPU seconds much less); 2 plain processes
+    (``concurrent.futures``, results not returned) show what the machine's
+    cores give at that moment;
 * the writers on the same solved chunks, interleaved: rows per second of
   the Parquet writer (zstd) against the CSV writer (target >= 3x);
 * the tolerance Monte Carlo: seconds per sample of both models (a full
@@ -159,7 +165,8 @@ def _datasets(job, workers, rounds):
             shutil.rmtree(there)
             samples.append((serial, serial_cpu, rate, sum(after[w] - before[w] for w in after),
                             client_cpu))
-    return [statistics.median(column) for column in zip(*samples)]
+    ratio = statistics.median(rate / serial for serial, _, rate, _, _ in samples)
+    return [statistics.median(column) for column in zip(*samples)] + [ratio]
 
 
 def _writers(job, chunks, repeats):
@@ -205,8 +212,8 @@ def main(results_dir, quick=False):
         _side_by_side(job, 2, 3 if quick else 5)
     load = (load, os.getloadavg()[0])
     plain, plain_cpu = _processes(job, 2)
-    d_serial, d_serial_cpu, d_rate, d_workers_cpu, d_client_cpu = _datasets(
-        job, 2, 2 if quick else 3)
+    d_serial, d_serial_cpu, d_rate, d_workers_cpu, d_client_cpu, d_speed_up = _datasets(
+        job, 2, 3 if quick else 5)
     d_bound = 2.0 * d_serial_cpu / (d_workers_cpu + d_client_cpu)
     # What 2 idle cores would give: the CPU time of the work, here and on the cluster.
     bound = 2.0 * serial_cpu / (dask_cpu + client_cpu)
@@ -224,11 +231,11 @@ def main(results_dir, quick=False):
         'designs': job.designs, 'serial_per_s': serial, 'dask_2_per_s': dask_run,
         'dask_2_with_start_per_s': dask_total, 'speed_up': speed_up,
         'speed_up_with_start': speed_up_total, 'speed_up_target': SPEED_UP_TARGET,
-        'speed_up_met': speed_up >= SPEED_UP_TARGET, 'worker_peak_rss_mib': peaks,
+        'speed_up_met': d_speed_up >= SPEED_UP_TARGET, 'worker_peak_rss_mib': peaks,
         'two_processes_per_s': plain, 'two_processes_speed_up': plain / serial,
         'two_processes_solve_cpu_s': plain_cpu,
         'dataset_serial_per_s': d_serial, 'dataset_dask_2_per_s': d_rate,
-        'dataset_speed_up': d_rate / d_serial, 'dataset_serial_cpu_s': d_serial_cpu,
+        'dataset_speed_up': d_speed_up, 'dataset_serial_cpu_s': d_serial_cpu,
         'dataset_workers_cpu_s': d_workers_cpu, 'dataset_client_cpu_s': d_client_cpu,
         'dataset_speed_up_idle_bound': d_bound,
         'serial_cpu_s': serial_cpu, 'workers_cpu_s': dask_cpu, 'client_cpu_s': client_cpu,
@@ -245,24 +252,27 @@ def main(results_dir, quick=False):
 
     def met(flag):
         return 'met' if flag else 'MISSED'
-    rows = [('this process', serial, '1'), ('Dask, 2 workers (run)', dask_run,
-                                            f'{speed_up:.2f}x'),
-            ('Dask, 2 workers (with start)', dask_total, f'{speed_up_total:.2f}x'),
-            ('2 plain processes (no Dask)', plain, f'{plain / serial:.2f}x')]
+    rows = [('--out DIR.parquet/: this process', d_serial, '1'),
+            ('--out DIR.parquet/: Dask, 2 workers', d_rate, f'{d_speed_up:.2f}x'),
+            ('results here, no writer: this process', serial, '1'),
+            ('results here: Dask, 2 workers (run)', dask_run, f'{speed_up:.2f}x'),
+            ('results here: Dask (with start)', dask_total, f'{speed_up_total:.2f}x'),
+            ('results here: 2 plain processes', plain, f'{plain / serial:.2f}x')]
     result['table'] = '\n'.join([
         timing.table(['sweep of ' + f'{job.designs:.0e} designs', 'designs/s', 'speed-up'],
                      rows),
-        f'speed-up target {SPEED_UP_TARGET}x: {met(speed_up >= SPEED_UP_TARGET)}; peak RSS per '
+        f'speed-up target {SPEED_UP_TARGET}x (the sweep to a Parquet dataset, each chunk '
+        f'written where it is solved): {met(d_speed_up >= SPEED_UP_TARGET)}; peak RSS per '
         f'worker {", ".join(f"{p:.0f}" for p in peaks)} MiB',
+        'results here: every chunk\'s frequencies travel to this process (what a CSV or a '
+        'single Parquet file written here needs), the scheduler runs here too',
         f'medians of interleaved rounds; speed-up the median of the rounds\' ratios; cluster '
         f'start {started:.1f} s; load average {load[0]:.1f} before, {load[1]:.1f} after',
         f'CPU time: this process {serial_cpu:.2f} s, the 2 workers {dask_cpu:.2f} s together '
         f'and the client with the scheduler {client_cpu:.2f} s: on 2 idle cores at most '
         f'{bound:.2f}x; the 2 plain processes\' solves alone {plain_cpu:.2f} s',
-        f'Parquet dataset (--out DIR.parquet/, written where solved): this process '
-        f'{d_serial:,.0f} designs/s, 2 workers {d_rate:,.0f} ({d_rate / d_serial:.2f}x); CPU '
-        f'{d_serial_cpu:.2f} s here, {d_workers_cpu:.2f} s the workers, {d_client_cpu:.2f} s '
-        f'the client: on 2 idle cores at most {d_bound:.2f}x',
+        f'CPU time of --out DIR.parquet/: {d_serial_cpu:.2f} s here, {d_workers_cpu:.2f} s '
+        f'the workers, {d_client_cpu:.2f} s the client: on 2 idle cores at most {d_bound:.2f}x',
         f'writers: CSV {rates["csv"]:.3g} rows/s ({sizes["csv"]:.0f} B/design), Parquet '
         f'{rates["parquet"]:.3g} rows/s ({sizes["parquet"]:.0f} B/design): '
         f'{parquet_ratio:.1f}x, target {PARQUET_TARGET}x {met(parquet_ratio >= PARQUET_TARGET)}',
