@@ -144,6 +144,43 @@ class Drawing:
                                                   -0.5 * self.rotation_gain])[:, None, None]
                          ).reshape(-1, q.shape[1])
 
+    def each_amplified(self, physical):
+        """
+        Return the drawn motion of M motions, each with the gains it sets alone.
+
+        What :meth:`amplified_for` and :meth:`motion` give one motion at a
+        time, for all at once (a mode is too small for numpy's cost per call).
+
+        Parameters
+        ----------
+        physical : ndarray, shape (M, F, n)
+            Physical coordinates of the F frames of each motion.
+
+        Returns
+        -------
+        translation : ndarray, shape (M, F, B, 2)
+            Drawn centre of every body, in view coordinates.
+        angle : ndarray, shape (M, F, B)
+            Drawn counter-clockwise rotation of every body in rad.
+
+        """
+        q = np.asarray(physical, dtype=float)
+        own = self._own
+        translations = np.abs(q @ own[:2].reshape(-1, q.shape[2]).T)
+        angles = np.abs(q @ own[2].T)
+        turns = (angles * self._radii).max(axis=(1, 2), initial=0.0)
+        factors = []
+        for t, r_theta, theta in zip(translations.max(axis=(1, 2), initial=0.0), turns,
+                                     angles.max(axis=(1, 2), initial=0.0)):
+            gain, turn, _ = gains(float(t), float(r_theta), float(theta), self._planet_radius)
+            factors.append((gain, -gain, -turn))
+        weights = (self._select[None] * np.array(factors)[:, :, None, None]
+                   ).reshape(len(q), -1, q.shape[2])
+        x, y, angle = np.moveaxis((weights @ q.transpose(0, 2, 1)).reshape(
+            len(q), 3, len(self.bodies), q.shape[1]), 3, 2).transpose(1, 0, 2, 3)
+        translation = np.stack([x + self.centres[:, 0], y + self.centres[:, 1]], axis=-1)
+        return translation, angle
+
     def amplified_for(self, physical):
         """
         Return a copy of this drawing with the gains that ``physical`` sets.

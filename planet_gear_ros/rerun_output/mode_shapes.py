@@ -91,27 +91,30 @@ def mode_views(parameters, spectrum):
 
 def phase_motion(shape, phases_deg=PHASES_DEG):
     """
-    Return q(θ) = Re(φ e^{iθ}) at ``phases_deg``, shape (F, n).
+    Return q(θ) = Re(φ e^{iθ}) at ``phases_deg``: shape (F, n), or (M, F, n) for M modes.
 
     Parameters
     ----------
-    shape : ndarray, shape (n,)
-        The mode φ, real or complex.
+    shape : ndarray, shape (n,) or (n, M)
+        The mode φ (or M modes as columns), real or complex.
     phases_deg : array_like
         The phases θ in degrees.
 
     """
     turn = np.exp(1j * np.radians(np.asarray(phases_deg, dtype=float)))
-    return np.real(np.asarray(shape)[None, :] * turn[:, None])
+    return np.real(np.asarray(shape).T[..., None, :] * turn[:, None])
 
 
-class _Arrow:
-    """An Arrow array built once, handed to ``ComponentColumn`` as it is."""
+class _Column:
+    """A component column converted to Arrow once, for ``send_columns`` as it is."""
 
-    __slots__ = ('array',)
+    __slots__ = ('descriptor', 'array')
 
-    def __init__(self, array):
-        self.array = array
+    def __init__(self, descriptor, array):
+        self.descriptor, self.array = descriptor, array
+
+    def component_descriptor(self):
+        return self.descriptor
 
     def as_arrow_array(self):
         return self.array
@@ -200,13 +203,8 @@ class ModeShapes:
         # One period (360° repeats 0°): moving the origin to the extreme
         # θ_e is a roll of its frames, q(θ) of φ e^{iθ_e} being q(θ + θ_e) of φ.
         period = PHASES_DEG[:-1]
-        motions = []
-        for index in self.indices:
-            q = phase_motion(self.spectrum.modes[:, index], period)
-            motions.append(self._still.amplified_for(q).motion(q))
-        translation = np.array([t for t, _ in motions])[..., :2]          # (M, F, B, 2)
-        quaternion = np.array([r for _, r in motions])
-        angle = 2.0 * np.arctan2(quaternion[..., 2], quaternion[..., 3])  # (M, F, B)
+        q = phase_motion(np.asarray(self.spectrum.modes)[:, self.indices], period)  # (M, F, n)
+        translation, angle = self._still.each_amplified(q)
         swing = (np.linalg.norm(translation - self._centres, axis=3)
                  + np.abs(angle) * self._radii).sum(axis=2)
         extreme = np.argmax(swing >= swing.max(axis=1, keepdims=True) * (1.0 - EXTREME_TIE),
@@ -248,16 +246,20 @@ def log_mode_shapes(rr, rec, revision, shapes):
                rr.TimeColumn('sim_time', duration=np.zeros(frames, 'timedelta64[ns]')),
                rr.TimeColumn('revision', sequence=np.full(frames, revision, np.int64)),
                rr.TimeColumn(WALL_TIMELINE, timestamp=np.full(frames, time.time()))]
-    colors = rr.ComponentColumn(rr.LineStrips2D.descriptor_colors(),
-                                rr.components.ColorBatch(np.tile(shapes.mark_colors, frames)),
-                                lengths=per_frame)
-    widths = rr.ComponentColumn(rr.LineStrips2D.descriptor_radii(),
-                                rr.components.RadiusBatch(np.full(frames, 2.0 * radius)),
-                                lengths=np.ones(frames, np.int32))
-    # Every mode's points computed and converted at once (a mode is too
-    # small for numpy and Arrow to pay their per-call costs on it alone).
+    # The columns every mode shares converted once; every mode's points
+    # computed and converted at once (a mode is too small for numpy and
+    # Arrow to pay their per-call costs on it alone).
+    shared = [_Column(column.component_descriptor(), column.as_arrow_array()) for column in (
+        rr.ComponentColumn(rr.LineStrips2D.descriptor_colors(),
+                           rr.components.ColorBatch(np.tile(shapes.mark_colors, frames)),
+                           lengths=per_frame),
+        rr.ComponentColumn(rr.LineStrips2D.descriptor_radii(),
+                           rr.components.RadiusBatch(np.full(frames, 2.0 * radius)),
+                           lengths=np.ones(frames, np.int32)))]
+    import pyarrow as pa
+    frame_offsets = pa.array(np.arange(frames + 1, dtype=np.int32) * strips)
+    descriptor = rr.LineStrips2D.descriptor_strips()
     for index, marks in zip(shapes.indices, _strips(shapes.marks(), shapes.mark_lengths)):
-        rec.send_columns(mode_entity(index + 1), indexes=indexes,
-                         columns=[rr.ComponentColumn(rr.LineStrips2D.descriptor_strips(),
-                                                     _Arrow(marks), lengths=per_frame),
-                                  colors, widths])
+        # A frame's strips: what ComponentColumn(..., lengths=per_frame) would make.
+        column = _Column(descriptor, pa.ListArray.from_arrays(frame_offsets, marks))
+        rec.send_columns(mode_entity(index + 1), indexes=indexes, columns=[column] + shared)
