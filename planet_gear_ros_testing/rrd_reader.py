@@ -108,10 +108,16 @@ def tensor_values(cell):
 
 
 def blueprint_values(path):
-    """Return {component: value} of every blueprint entity, keyed by (entity, component)."""
+    """
+    Return {(entity, component): value} of the blueprint the viewer opens ``path`` with.
+
+    That is the last one sent (a node's file gets one per layout its
+    revisions need); a chunk id starts with the nanoseconds of its making.
+    """
     from rerun.chunk import RrdReader
     reader = RrdReader(str(path))
-    (store,) = reader.blueprints()
+    store = max(reader.blueprints(), key=lambda store: max(
+        chunk.id.removeprefix('chunk_')[:16] for chunk in reader.stream(store=store)))
     found = {}
     for chunk in reader.stream(store=store):
         batch = chunk.to_record_batch()

@@ -15,7 +15,8 @@ pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
 
 from planet_gear_ros.core import Parameters, modal_analysis  # noqa: E402
 from planet_gear_ros_testing.ros_harness import DISCOVERY_TIMEOUT_S, NodeProcess  # noqa: E402
-from planet_gear_ros_testing.rrd_reader import entity_paths, read_rows, tensor_values  # noqa: E402
+from planet_gear_ros_testing.rrd_reader import (blueprint_values, entity_paths,  # noqa: E402
+                                                 read_rows, tensor_values)
 
 pytestmark = pytest.mark.usefixtures('ros')
 RERUN = os.path.join(os.path.dirname(sys.executable), 'rerun')
@@ -68,6 +69,18 @@ def test_recording_holds_every_revision(tmp_path, probe):
             -run.mesh_force_rms, rtol=1e-6)
     tables = read_rows(recording, 'order_curves/table', 'TextDocument:text', 'revision')
     assert sorted(int(r) for r, _ in tables) == [0, 1]
+    # The Modes tab names each view by its mode's frequency: the file opens
+    # with the blueprint of revision 1, sent when its frequencies moved.
+    from rerun.chunk import RrdReader
+    from planet_gear_ros.rerun_output.mode_shapes import mode_views
+    assert len(RrdReader(str(recording)).blueprints()) == 2
+    names = {value[0] for (_, component), value in blueprint_values(recording).items()
+             if component == 'ViewBlueprint:display_name'}
+    titles = {p: {title for _, title in mode_views(p, modal_analysis(p))}
+              for p in (Parameters(), Parameters(pin_stiffness=6e9))}
+    before, after = titles.values()
+    assert before != after
+    assert after <= names and not (before - after) & names
 
 
 def test_no_viewer_behind_url_never_blocks_ros(tmp_path, probe):

@@ -194,10 +194,28 @@ class Worker:
         def header(sink):
             # Only files carry the Modes tab (see _open): a viewer would get
             # entities no view of its blueprint shows.
+            if sink.kind == 'file':
+                self._follow_layout(sink, log.parameters, log.shapes.spectrum)
             sink.planets = log.header(rr, sink.stream, sink.planets,
                                       mode_shapes=sink.kind == 'file')
             sink.revisions += 1
         return self._each_sink(header, kinds)
+
+    @staticmethod
+    def _follow_layout(sink, parameters, spectrum):
+        """
+        Send a file a new default blueprint when a revision changes what it shows.
+
+        Its Modes tab names each view by its mode's frequency, class and wave
+        number, and the drawing's fixed range follows the gearbox's size: a
+        parameter change that moves them gets a blueprint of its own (the
+        viewer opens the file with the last one), so that the names are those
+        of the latest revision.
+        """
+        layout = (drawing_extent(parameters), tuple(mode_views(parameters, spectrum)))
+        if layout != sink.layout:
+            sink.stream.send_blueprint(blueprint(*layout), make_active=True, make_default=True)
+            sink.layout = layout
 
     def _process(self, jobs):
         """Log the newest of ``jobs`` in full and the headers of the older ones."""
@@ -212,7 +230,8 @@ class Worker:
                 else:
                     self._process([job])
             return
-        opened = self._configure(jobs[-1].revision.parameters, jobs[-1].revision.spectrum)
+        last = jobs[-1].revision
+        opened = self._configure(last.parameters, last.at_speed or last.spectrum)
         full = [job for job in jobs if not job.reconfigure]
         if full:
             lead, skipped, kinds = full[-1], full[:-1], set(self._sinks)
@@ -221,7 +240,7 @@ class Worker:
         if not kinds:
             return
         rr = load_rerun()
-        log = RevisionLog(lead.revision)
+        log = RevisionLog(lead.revision, at_speed=lead.revision.at_speed)
         parts = log.parts()
         first = next(parts)
         self._check_limit()
@@ -238,7 +257,8 @@ class Worker:
         if not self._header(rr, log, kinds):
             return
         for job in skipped:
-            if not self._header(rr, RevisionLog(job.revision), kinds):
+            if not self._header(rr, RevisionLog(job.revision, at_speed=job.revision.at_speed),
+                                kinds):
                 return
             self._pending.count('revisions_logged')
             self._pending.count('revisions_superseded')
@@ -250,11 +270,13 @@ class Worker:
 
     def _header_only(self, job):
         """Configure the sinks of ``job`` and log its header only (a newer one is queued)."""
-        opened = self._configure(job.revision.parameters, job.revision.spectrum)
+        opened = self._configure(job.revision.parameters,
+                                 job.revision.at_speed or job.revision.spectrum)
         kinds = opened if job.reconfigure else set(self._sinks)
         if not kinds:
             return
-        if self._header(load_rerun(), RevisionLog(job.revision), kinds):
+        if self._header(load_rerun(), RevisionLog(job.revision, at_speed=job.revision.at_speed),
+                        kinds):
             self._pending.count('revisions_logged')
             self._pending.count('revisions_superseded')
             self._each_sink(self._flush, kinds)
@@ -335,9 +357,11 @@ class Worker:
                 # A viewer that does not answer blocks connect_grpc for good
                 # when the blueprint holds the Modes tab (seen with 15 views):
                 # files only get it.
-                modes = mode_views(parameters, spectrum) if kind == 'file' else ()
-                self._open(kind, setting, blueprint(drawing_extent(parameters), modes))
+                layout = (drawing_extent(parameters),
+                          tuple(mode_views(parameters, spectrum)) if kind == 'file' else ())
+                self._open(kind, setting, blueprint(*layout))
                 if kind in self._sinks:
+                    self._sinks[kind].layout = layout
                     opened.add(kind)
         return opened
 
