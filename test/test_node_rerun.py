@@ -15,8 +15,8 @@ pytest.importorskip('rclpy')  # the node's tests need ROS 2 (test/README.md)
 
 from planet_gear_ros.core import Parameters, modal_analysis  # noqa: E402
 from planet_gear_ros_testing.ros_harness import DISCOVERY_TIMEOUT_S, NodeProcess  # noqa: E402
-from planet_gear_ros_testing.rrd_reader import (blueprint_values, entity_paths,  # noqa: E402
-                                                 read_rows, tensor_values)
+from planet_gear_ros_testing.rrd_reader import (  # noqa: E402
+    blueprint_values, entity_paths, read_rows, tensor_values)
 
 pytestmark = pytest.mark.usefixtures('ros')
 RERUN = os.path.join(os.path.dirname(sys.executable), 'rerun')
