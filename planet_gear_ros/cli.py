@@ -52,7 +52,6 @@ model is unstable: what was computed below that speed is printed first.
 
 import argparse
 import json
-import math
 import os
 import sys
 
@@ -215,7 +214,7 @@ def _unconstrained(parameters, as_json):
                           'real_eigenvalues': rates.tolist(), 'rigid_modes_removed': 0},
                          indent=2))
         return
-    print(f'# at carrier speed {speed:g} rad/s ({speed * 30 / math.pi:.6g} rpm), the papers\' '
+    print(f'# at carrier speed {speed:g} rad/s ({speed * RPM_PER_RAD_S:.6g} rpm), the papers\' '
           'equation unconstrained; real pairs lambda = +-'
           f'{", ".join(f"{a:.6g}" for a in rates) or "none"} 1/s (rigid motions, 0 Hz)')
     print(f'{"#":>3}  {"frequency / Hz":>14}')
@@ -256,7 +255,7 @@ def main(argv=None):
                 print(json.dumps(result.to_dict(), indent=2))
             else:
                 if speed != 0.0:
-                    print(f'# at carrier speed {speed:g} rad/s ({speed * 30 / math.pi:.6g} rpm), '
+                    print(f'# at carrier speed {speed:g} rad/s ({speed * RPM_PER_RAD_S:.6g} rpm), '
                           'frequencies |Im lambda| / 2 pi')
                 print(result.table())
     except (ParameterError, UnstableError) as error:
