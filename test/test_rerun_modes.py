@@ -211,3 +211,31 @@ def test_a_complex_mode_starts_at_its_extreme_and_is_re_phi_e_i_theta(tmp_path):
              + np.abs(angle) * [b.radius for b in bodies]).sum(axis=1)
     assert swing[origin] == pytest.approx(swing.max(), rel=1e-9)
     assert np.ptp(swing) > 1e-3 * swing.max()              # a travelling, not a standing, wave
+
+
+@pytest.mark.parametrize('options', [{}, {'model': 'lin_parker', 'carrier_speed': 300.0}])
+def test_every_mode_drawn_at_once_is_each_drawn_alone(options):
+    # Drawing.each_amplified against amplified_for(q).motion(q) per mode:
+    # each mode keeps the gains it sets alone (they differ from mode to mode).
+    p = Parameters(**options)
+    revision = compute_revision(p)
+    spectrum = revision.at_speed or revision.spectrum
+    bodies = p.formulation.bodies(p)
+    planet_radius = min(b.radius for b in bodies if b.kind == 'planet')
+    indices = vibrating(spectrum)
+    q = phase_motion(spectrum.modes[:, indices], PHASES_DEG)
+    assert q.shape == (len(indices), len(PHASES_DEG), len(spectrum.frequencies_hz))
+    still = Drawing(bodies, np.zeros((1, q.shape[2])), 0.0, planet_radius)
+    translation, angle = still.each_amplified(q)
+    gains = set()
+    for m, index in enumerate(indices):
+        alone = phase_motion(spectrum.modes[:, index], PHASES_DEG)
+        np.testing.assert_array_equal(q[m], alone)
+        drawing = still.amplified_for(alone)
+        gains.add((round(drawing.translation_gain, 6), round(drawing.rotation_gain, 6)))
+        moved, quaternion = drawing.motion(alone)
+        scale = np.abs(moved[:, :, :2]).max()
+        np.testing.assert_allclose(translation[m], moved[:, :, :2], rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(angle[m], 2 * np.arctan2(quaternion[:, :, 2],
+                                                            quaternion[:, :, 3]), atol=1e-12)
+    assert len(gains) > 1
