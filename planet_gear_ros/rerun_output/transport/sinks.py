@@ -230,7 +230,8 @@ class Sink:
         self.viewer_log = viewer_log
         self.revisions = 0                      # revision headers logged to it
         self.planets = 0                        # highest planet number drawn so far
-        self.layout = None                      # what its last blueprint was made of
+        self.layout = None                      # what its blueprint was made of
+        self.latest_layout = None               # what its last revision's would be (files)
 
     def size(self):
         """Return the bytes written to the file so far (0 for other sinks)."""

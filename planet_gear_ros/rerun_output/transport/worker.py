@@ -27,6 +27,20 @@ from planet_gear_ros.rerun_output.transport.viewer import (kill_group, SinkError
 
 # Operating points are flushed at most this often (s).
 POINT_FLUSH_INTERVAL_S = 1.0
+
+
+def layout_of(parameters, spectrum, kind):
+    """
+    Return what a sink's blueprint is made of (:func:`.blueprint.blueprint`'s arguments).
+
+    The drawing's fixed range follows the gearbox's size; a file's Modes tab
+    names each view by its mode's frequency, class and wave number (other
+    sinks have no Modes tab, see :meth:`Worker._open`).
+    """
+    return (drawing_extent(parameters),
+            tuple(mode_views(parameters, spectrum)) if kind == 'file' else ())
+
+
 _NOTHING = object()
 
 
@@ -195,27 +209,11 @@ class Worker:
             # Only files carry the Modes tab (see _open): a viewer would get
             # entities no view of its blueprint shows.
             if sink.kind == 'file':
-                self._follow_layout(sink, log.parameters, log.shapes.spectrum)
+                sink.latest_layout = layout_of(log.parameters, log.shapes.spectrum, 'file')
             sink.planets = log.header(rr, sink.stream, sink.planets,
                                       mode_shapes=sink.kind == 'file')
             sink.revisions += 1
         return self._each_sink(header, kinds)
-
-    @staticmethod
-    def _follow_layout(sink, parameters, spectrum):
-        """
-        Send a file a new default blueprint when a revision changes what it shows.
-
-        Its Modes tab names each view by its mode's frequency, class and wave
-        number, and the drawing's fixed range follows the gearbox's size: a
-        parameter change that moves them gets a blueprint of its own (the
-        viewer opens the file with the last one), so that the names are those
-        of the latest revision.
-        """
-        layout = (drawing_extent(parameters), tuple(mode_views(parameters, spectrum)))
-        if layout != sink.layout:
-            sink.stream.send_blueprint(blueprint(*layout), make_active=True, make_default=True)
-            sink.layout = layout
 
     def _process(self, jobs):
         """Log the newest of ``jobs`` in full and the headers of the older ones."""
@@ -357,8 +355,7 @@ class Worker:
                 # A viewer that does not answer blocks connect_grpc for good
                 # when the blueprint holds the Modes tab (seen with 15 views):
                 # files only get it.
-                layout = (drawing_extent(parameters),
-                          tuple(mode_views(parameters, spectrum)) if kind == 'file' else ())
+                layout = layout_of(parameters, spectrum, kind)
                 self._open(kind, setting, blueprint(*layout))
                 if kind in self._sinks:
                     self._sinks[kind].layout = layout
@@ -381,6 +378,12 @@ class Worker:
     def _finalise(self, sink):
         """Flush and disconnect a healthy sink (footer for files), within the timeouts."""
         try:
+            if sink.latest_layout not in (None, sink.layout):
+                # A file opens with the last blueprint sent: the Modes tab then
+                # names the views as its last revision's modes. Once, at the
+                # end: each blueprint sent holds ~1.6 MB of this process for good.
+                sink.stream.send_blueprint(blueprint(*sink.latest_layout), make_active=True,
+                                           make_default=True)
             sink.stream.flush(timeout_sec=self._remaining(self._flush_timeout_s))
         except RuntimeError as error:
             self._fail(sink, write_failure(sink.kind), str(error).splitlines()[0])
