@@ -24,11 +24,11 @@ The forced response and the spectrum at the live speed, on ROS.
 
 import bisect
 import math
-import threading
 
 from planet_gear_ros.core.forced.operating import forced_model, forced_operation
 from planet_gear_ros.core.modal.at_speed import spectrum_at_speed, speed_problem
 from planet_gear_ros.ros.messages import frequencies_message, modes_message
+from planet_gear_ros.ros.worker_thread import WorkerThread
 
 #: The live spectrum is published at most this often (s): 2 Hz.
 SPECTRUM_INTERVAL_S = 0.5
@@ -55,46 +55,37 @@ class ForcedWorker:
 
     def __init__(self, done, share, warn):
         self._done, self._share, self._warn = done, share, warn
-        self._condition = threading.Condition()
         self._pending = []
-        self._closing = False
-        self._thread = threading.Thread(target=self._run, name='forced_response', daemon=True)
-        self._thread.start()
+        self._worker = WorkerThread('forced_response', lambda: self._pending,
+                                    self._take, self._run_up)
 
     def submit(self, revision):
         """Compute the forced response of ``revision`` (a complete one); return at once."""
-        with self._condition:
+        with self._worker.hand():
             self._pending.append(revision)
-            self._condition.notify_all()
 
     def close(self, timeout_s=5.0):
         """Stop the thread (a run-up under way finishes first, up to ``timeout_s``)."""
-        with self._condition:
-            self._closing = True
-            self._condition.notify_all()
-        self._thread.join(timeout_s)
+        self._worker.close(timeout_s)
 
-    def _run(self):
-        while True:
-            with self._condition:
-                while not (self._pending or self._closing):
-                    self._condition.wait()
-                if self._closing:
-                    return
-                *replaced, revision = self._pending
-                self._pending = []
-            # Each revision is published; only the newest is worth a run-up.
-            for old in replaced:
-                self._done(old, None)
-            forced = None
-            try:
-                model, reason = forced_model(revision)
-                self._share(revision, model, reason)
-                forced = forced_operation(revision, self._warn, model, reason)
-            except Exception as error:  # noqa: B902 - the worker must outlive any revision
-                self._warn(f'revision {revision.number}: forced response failed: '
-                           f'{type(error).__name__}: {error}')
-            self._done(revision, forced)
+    def _take(self):
+        pending, self._pending = self._pending, []
+        return pending
+
+    def _run_up(self, pending):
+        *replaced, revision = pending
+        # Each revision is published; only the newest is worth a run-up.
+        for old in replaced:
+            self._done(old, None)
+        forced = None
+        try:
+            model, reason = forced_model(revision)
+            self._share(revision, model, reason)
+            forced = forced_operation(revision, self._warn, model, reason)
+        except Exception as error:  # noqa: B902 - the worker must outlive any revision
+            self._warn(f'revision {revision.number}: forced response failed: '
+                       f'{type(error).__name__}: {error}')
+        self._done(revision, forced)
 
 
 class LiveSpectrum:
