@@ -29,13 +29,13 @@ turns the sensor off until the next one, with one warning.
 """
 
 import math
-import threading
 import time
 
 from planet_gear_ros.core.schema import ParameterError
 from planet_gear_ros.core.sensor.lines import SensorModel
 from planet_gear_ros.core.sensor.synthesis import aliasing_warnings, synthesize
 from planet_gear_ros.ros.messages import array_message, create_output_publisher
+from planet_gear_ros.ros.worker_thread import WorkerThread
 from std_msgs.msg import Float64MultiArray
 
 TOPIC = 'predicted_vibration'
@@ -79,7 +79,6 @@ class VirtualSensor:
         self._submit_log = submit_log
         self._clock = clock
         self._publisher = create_output_publisher(node, Float64MultiArray, TOPIC)
-        self._condition = threading.Condition()
         self._revision = None      # the revision to predict for
         self._forced = None        # its (ForcedModel or None, reason)
         self._model = None         # (revision number, SensorModel or None)
@@ -94,11 +93,9 @@ class VirtualSensor:
         self._quiet_s = math.inf
         self._due_s = math.inf
         self._low, self._high = -math.inf, math.inf
-        self._closing = False
         self._logged = None        # (revision number, speed) last handed to Rerun
         self.predictions = 0
-        self._thread = threading.Thread(target=self._run, name='virtual_sensor', daemon=True)
-        self._thread.start()
+        self._worker = WorkerThread('virtual_sensor', lambda: self._due, self._take, self._work)
 
     def publish_revision(self, revision, forced, reason=None):
         """
@@ -109,7 +106,7 @@ class VirtualSensor:
         built from it in the sensor's thread.
         """
         p = revision.parameters
-        with self._condition:
+        with self._worker.hand():
             self._revision = revision
             self._forced = forced, reason
             self._interval_s = 1.0 / p.sensor_update_hz if p.sensor_update_hz > 0 else math.inf
@@ -120,7 +117,6 @@ class VirtualSensor:
                 self._quiet_s = math.inf
             else:
                 self._due_s = self._quiet_s = -math.inf
-            self._condition.notify_all()
 
     def submit_speed(self, speed, now_s):
         """Take an accepted speed sample (rad/s) at ``now_s`` (monotonic s); return at once."""
@@ -128,10 +124,9 @@ class VirtualSensor:
         # Per sample (1 kHz) two comparisons at most, against thresholds set per prediction.
         if now_s < self._quiet_s or (now_s < self._due_s and self._low <= speed <= self._high):
             return
-        with self._condition:
+        with self._worker.hand():
             self._due = True
             self._quiet_s = math.inf
-            self._condition.notify_all()
 
     def _arm(self, start_s, speed):
         """
@@ -151,30 +146,24 @@ class VirtualSensor:
 
     def close(self, timeout_s=5.0):
         """Stop the sensor's thread."""
-        with self._condition:
-            self._closing = True
-            self._condition.notify_all()
-        self._thread.join(timeout_s)
+        self._worker.close(timeout_s)
 
-    def _run(self):
-        while True:
-            with self._condition:
-                while not (self._due or self._closing):
-                    self._condition.wait()
-                if self._closing:
-                    return
-                self._due = False
-                revision, speed, forced = self._revision, self._speed, self._forced
-            if revision is None or speed is None or revision.parameters.sensor_update_hz <= 0:
-                continue
-            # When the prediction starts: a slow one must not be followed at once by the next.
-            self._arm(self._clock(), speed)
-            try:
-                self._predict(revision, forced, speed)
-            except Exception as error:  # noqa: B902 - the sensor must not end the node
-                self._node.get_logger().error(
-                    f'virtual sensor: internal error {type(error).__name__}: {error}',
-                    throttle_duration_sec=WARN_INTERVAL_S)
+    def _take(self):
+        self._due = False
+        return self._revision, self._speed, self._forced
+
+    def _work(self, job):
+        revision, speed, forced = job
+        if revision is None or speed is None or revision.parameters.sensor_update_hz <= 0:
+            return
+        # When the prediction starts: a slow one must not be followed at once by the next.
+        self._arm(self._clock(), speed)
+        try:
+            self._predict(revision, forced, speed)
+        except Exception as error:  # noqa: B902 - the sensor must not end the node
+            self._node.get_logger().error(
+                f'virtual sensor: internal error {type(error).__name__}: {error}',
+                throttle_duration_sec=WARN_INTERVAL_S)
 
     def _sensor_model(self, revision, forced):
         if self._model is None or self._model[0] != revision.number:
