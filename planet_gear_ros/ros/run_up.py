@@ -19,10 +19,10 @@ calibration, in the executor's thread (:mod:`.hand_back`).
 """
 
 import math
-import threading
 
 from planet_gear_ros.core.measured.identify import identify_resonances, merge_resonances
 from planet_gear_ros.ros.messages import array_message, create_output_publisher
+from planet_gear_ros.ros.worker_thread import WorkerThread
 from std_msgs.msg import Float64MultiArray
 
 TOPIC = 'identified_frequencies'
@@ -83,45 +83,36 @@ class RunUpIdentifier:
         self._submit_log = submit_log
         self._submit_fit = submit_fit
         self._identified = create_output_publisher(node, Float64MultiArray, TOPIC)
-        self._identifying = threading.Condition()
         self._identify_job = None
-        self._closing = False
         self._modes = None
         self.identifications = 0
         # The calibration is the executor's: a fit is handed over (node.hand_back).
         self._fit_job = None
-        self._thread = threading.Thread(target=self._run, name='run_up_identification',
-                                        daemon=True)
-        self._thread.start()
+        # Its own thread: the first one imports scipy.signal, seconds on a loaded machine.
+        self._worker = WorkerThread('run_up_identification',
+                                    lambda: self._identify_job is not None, self._take,
+                                    self._work)
 
     def submit(self, revision, generation, lines, curves, model):
         """Identify ``curves`` (RunUpCurves) of stream ``generation``; return at once."""
-        with self._identifying:
+        with self._worker.hand():
             self._identify_job = (revision, generation, lines, curves, model)
-            self._identifying.notify_all()
 
     def close(self, timeout_s=5.0):
         """Stop the thread."""
-        with self._identifying:
-            self._closing = True
-            self._identifying.notify_all()
-        self._thread.join(timeout_s)
+        self._worker.close(timeout_s)
 
-    def _run(self):
-        # Its own thread: the first one imports scipy.signal, seconds on a loaded machine.
-        while True:
-            with self._identifying:
-                while self._identify_job is None and not self._closing:
-                    self._identifying.wait()
-                if self._closing:
-                    return
-                job, self._identify_job = self._identify_job, None
-            try:
-                self._identify(*job)
-            except Exception as error:  # noqa: B902 - the thread must not end the node
-                self._node.get_logger().error(
-                    f'vibration run-up: internal error {type(error).__name__}: {error}',
-                    throttle_duration_sec=WARN_INTERVAL_S)
+    def _take(self):
+        job, self._identify_job = self._identify_job, None
+        return job
+
+    def _work(self, job):
+        try:
+            self._identify(*job)
+        except Exception as error:  # noqa: B902 - the thread must not end the node
+            self._node.get_logger().error(
+                f'vibration run-up: internal error {type(error).__name__}: {error}',
+                throttle_duration_sec=WARN_INTERVAL_S)
 
     def _identify(self, revision, generation, lines, curves, model):
         p = revision.parameters
