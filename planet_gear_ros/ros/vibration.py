@@ -42,7 +42,6 @@ is refused as ``overload``), and the stream is bounded by its settings.
 import collections
 import dataclasses
 import math
-import threading
 import time
 
 from planet_gear_ros.core.forced.steady import ForcedModel
@@ -63,6 +62,7 @@ from planet_gear_ros.ros.messages import (array_message, create_input_subscripti
                                           create_output_publisher)
 from planet_gear_ros.ros.operation import diagnostic_array, SPEED_QOS
 from planet_gear_ros.ros.run_up import RunUpIdentifier
+from planet_gear_ros.ros.worker_thread import WorkerThread
 from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64MultiArray
 
@@ -158,14 +158,12 @@ class MeasuredVibration:
         # Raw: an oversized message is refused by its size before rclpy converts it.
         create_input_subscription(node, Float64MultiArray, TOPIC, self._on_vibration, SPEED_QOS,
                                   raw=True)
-        self._condition = threading.Condition()
         self._events = collections.deque()     # ('speed', t, Ω) and ('chunk', t, bytes)
         self._chunks = 0                       # chunks in _events
         self._queued_bytes = 0                 # their bytes
         self._max_bytes = None
         self._revision = None
         self._forced = None, None, None         # (revision, its ForcedModel, why none)
-        self._closing = False
         self._refusals = _RefusalLog(node.get_logger().warning)
         self.stream = None
         self.comparisons = 0
@@ -185,9 +183,10 @@ class MeasuredVibration:
         self._generation = 0                   # streams started
         self._policy = PublishPolicy(PUBLISH_PERIOD_S)
         self.run_up = RunUpIdentifier(node, submit_log, submit_fit)
-        self._thread = threading.Thread(target=self._run, name='measured_vibration',
-                                        daemon=True)
-        self._thread.start()
+        # A poll: the status is due and goes stale without any chunk.
+        self._worker = WorkerThread('measured_vibration',
+                                    lambda: self._chunks and self._revision is not None,
+                                    self._take_events, self._work, poll_s=POLL_S)
 
     # -- executor side ------------------------------------------------------
 
@@ -199,11 +198,10 @@ class MeasuredVibration:
         sensor), or None: built here, or with a ``reason`` none can be.
         """
         p = revision.parameters
-        with self._condition:
+        with self._worker.hand():
             self._revision = revision
             self._forced = revision.number, forced, reason
             self._max_bytes = 8 * p.vibration_max_chunk_samples + LAYOUT_BYTES
-            self._condition.notify_all()
 
     def submit_speed(self, speed, now_s):
         """Take an accepted speed sample (rad/s) at ``now_s`` (monotonic s); return at once."""
@@ -212,7 +210,7 @@ class MeasuredVibration:
 
     def _on_vibration(self, serialized):
         now = self._clock()
-        with self._condition:
+        with self._worker.hand():
             if self._max_bytes is not None and len(serialized) > self._max_bytes:
                 kind, rule = 'too_long', (f'a message of {len(serialized)} bytes holds more '
                                           'than vibration_max_chunk_samples values')
@@ -225,43 +223,36 @@ class MeasuredVibration:
                 self._events.append(('chunk', now, serialized))
                 self._chunks += 1
                 self._queued_bytes += len(serialized)
-                self._condition.notify_all()
                 return
             self._events.append(('refused', now, VibrationError(TOPIC, rule, kind=kind)))
             self._chunks += 1
-            self._condition.notify_all()
 
     def close(self, timeout_s=5.0):
         """Stop the thread."""
-        with self._condition:
-            self._closing = True
-            self._condition.notify_all()
-        self._thread.join(timeout_s)
+        self._worker.close(timeout_s)
         self.run_up.close(timeout_s)
 
     # -- the thread ---------------------------------------------------------
 
-    def _run(self):
-        while True:
-            with self._condition:
-                if not self._closing and (not self._chunks or self._revision is None):
-                    self._condition.wait(POLL_S)
-                if self._closing:
-                    return
-                revision = self._revision
-                if revision is None:
-                    continue
-                # popleft, not clear: submit_speed appends without the lock.
-                events = [self._events.popleft() for _ in range(len(self._events))]
-                self._chunks = self._queued_bytes = 0
-            try:
-                self._follow(revision)
-                self._take(events, revision)
-                self._report(revision)
-            except Exception as error:  # noqa: B902 - the thread must not end the node
-                self._node.get_logger().error(
-                    f'vibration: internal error {type(error).__name__}: {error}',
-                    throttle_duration_sec=WARN_INTERVAL_S)
+    def _take_events(self):
+        revision = self._revision
+        if revision is None:
+            return None
+        # popleft, not clear: submit_speed appends without the lock.
+        events = [self._events.popleft() for _ in range(len(self._events))]
+        self._chunks = self._queued_bytes = 0
+        return revision, events
+
+    def _work(self, job):
+        revision, events = job
+        try:
+            self._follow(revision)
+            self._take(events, revision)
+            self._report(revision)
+        except Exception as error:  # noqa: B902 - the thread must not end the node
+            self._node.get_logger().error(
+                f'vibration: internal error {type(error).__name__}: {error}',
+                throttle_duration_sec=WARN_INTERVAL_S)
 
     def _follow(self, revision):
         """Start a new stream when the tracking settings of ``revision`` differ."""
