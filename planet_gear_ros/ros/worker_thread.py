@@ -33,10 +33,10 @@ class WorkerThread:
         returned; an exception it raises ends the thread (the owner reports
         its own).
     poll_s : float, optional
-        Wait at most this long (s) for work: then, or on any notify, the
-        thread takes and works ready or not (an owner that looks at the
-        clock too: staleness, due statuses). Without it the thread sleeps
-        until ``ready()``.
+        A poll: the thread waits for work at most ``poll_s`` (s), and any
+        notify ends the wait too; then it takes, ready or not (for an owner
+        that also acts on time: statuses due, staleness). Without it the
+        thread waits until ``ready()``.
 
     Attributes
     ----------
