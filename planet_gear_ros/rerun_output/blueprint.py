@@ -109,8 +109,9 @@ def _modes(rrb, modes):
     # stay within. Square-ish, so that the names (frequency, class, wave
     # number) fit.
     columns = max(1, math.ceil(math.sqrt(len(modes))))
-    return rrb.Grid(*[rrb.Spatial2DView(origin=entity, contents=['$origin', '/modes/rest'],
-                                        name=title)
+    # One query for every view (each would convert its own list again).
+    contents = rrb.archetypes.ViewContents(query=['$origin', '/modes/rest'])
+    return rrb.Grid(*[rrb.Spatial2DView(origin=entity, contents=contents, name=title)
                       for entity, title in modes], grid_columns=columns, name=MODES)
 
 
