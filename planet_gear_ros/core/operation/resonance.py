@@ -110,6 +110,7 @@ class _Spectra:
             from scipy.interpolate import PchipInterpolator
             pchip = PchipInterpolator(self.speeds, freqs, axis=0)
             self.coefficients = np.ascontiguousarray(np.moveaxis(pchip.c, 0, 1))
+            self._table = self.coefficients.transpose(0, 2, 1).tolist()  # (S-1, n, 4)
             self._x = self.speeds.tolist()
             self._middles = (0.5 * (self.speeds[:-1] + self.speeds[1:])).tolist()
 
@@ -120,20 +121,16 @@ class _Spectra:
         i = min(max(bisect.bisect_right(self._x, speed) - 1, 0), len(self._x) - 2)
         return i, speed - self._x[i], i if speed < self._middles[i] else i + 1
 
-    def at(self, speed):
-        """Return the interpolated frequencies (n,) in Hz at ``speed``."""
-        i, t, _ = self.locate(speed)
-        a = self.coefficients[i]
-        return ((a[0] * t + a[1]) * t + a[2]) * t + a[3]
+    def frequency(self, interval, offset, mode):
+        """Return f in Hz of one sorted branch, ``offset`` rad/s into a grid interval."""
+        a0, a1, a2, a3 = self._table[interval][mode]
+        return ((a0 * offset + a1) * offset + a2) * offset + a3
 
     def branch(self, mode):
         """Return f(speed) in Hz of one sorted branch, on Python floats."""
-        table = self.coefficients[:, :, mode].tolist()
-
         def frequency(speed):
             i, t, _ = self.locate(speed)
-            a0, a1, a2, a3 = table[i]
-            return ((a0 * t + a1) * t + a2) * t + a3
+            return self.frequency(i, t, mode)
         return frequency
 
     def excited(self, phasing, harmonics):
@@ -374,7 +371,6 @@ class MarginTable:
             per_pair = per_pair.reshape(len(per_pair), 4, -1)
             flat = excitable.reshape(len(excitable), -1)
             self._scaled = [self._masked(per_pair, flat[:-1]), self._masked(per_pair, flat[1:])]
-            self._table = spectra.coefficients.transpose(0, 2, 1).tolist()
             self._inverse_k = inverse_k.tolist()
 
     @staticmethod
@@ -416,9 +412,8 @@ class MarginTable:
             flat = int(distance.argmin())
             if distance[flat] == math.inf:
                 return self._nothing(speed, mesh)
-            ki, j = divmod(flat, len(self._table[i]))
-            a0, a1, a2, a3 = self._table[i][j]
-            natural = ((a0 * t + a1) * t + a2) * t + a3
+            ki, j = divmod(flat, len(self._classes[row]))
+            natural = self._spectra.frequency(i, t, j)
             percent = 100.0 * abs(natural * (self._inverse_k[ki] / mesh) - 1.0)
             k, number = self.harmonics[ki], j + 1
             kind, wave = self._classes[row][j], self._waves[row][j]
