@@ -159,16 +159,13 @@ class RevisionLog:
     chunk_samples : int
         Samples per generated chunk, and per logged part after the first:
         a newer revision waits for at most one part of this one.
-    at_speed : SpeedSpectrum, optional
-        ``Revision.at_speed``: the mode shapes drawn (:mod:`.mode_shapes`)
-        are its complex modes instead of the modes at rest.
 
     Logging order: :meth:`series_settings` and the first part (flushed at
     once: the first samples on screen), :meth:`header`, the other parts.
 
     """
 
-    def __init__(self, revision, chunk_samples=PART_SAMPLES, at_speed=None):
+    def __init__(self, revision, chunk_samples=PART_SAMPLES):
         self.number = revision.number
         self.parameters = parameters = revision.parameters
         self.spectrum = spectrum = revision.spectrum
@@ -197,7 +194,8 @@ class RevisionLog:
             negligible = ('translations', 'rotations').index(self.drawing.negligible)
             self.series[negligible].factors[:] = 0.0
         self.mode_colors = distinct_colors(len(spectrum.frequencies_hz))
-        self.shapes = ModeShapes(bodies, at_speed or spectrum, planet_radius,
+        # At a carrier speed the mode shapes drawn are the complex modes there.
+        self.shapes = ModeShapes(bodies, revision.at_speed or spectrum, planet_radius,
                                  self.drawing.line_radius)
 
     @property

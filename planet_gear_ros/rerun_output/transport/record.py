@@ -58,7 +58,7 @@ def record_file(parameters, path, flush_timeout_s=FLUSH_TIMEOUT_S):
     except RuntimeError as error:
         raise ParameterError('rerun_recording_path',
                              f'cannot write {path}: {os_reason(error)}') from None
-    log = RevisionLog(revision, at_speed=revision.at_speed)
+    log = RevisionLog(revision)
     parts = log.parts()
     try:
         log.series_settings(rr, stream)

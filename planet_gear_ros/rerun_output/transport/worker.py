@@ -228,8 +228,7 @@ class Worker:
                 else:
                     self._process([job])
             return
-        last = jobs[-1].revision
-        opened = self._configure(last.parameters, last.at_speed or last.spectrum)
+        opened = self._configure(jobs[-1].revision)
         full = [job for job in jobs if not job.reconfigure]
         if full:
             lead, skipped, kinds = full[-1], full[:-1], set(self._sinks)
@@ -238,7 +237,7 @@ class Worker:
         if not kinds:
             return
         rr = load_rerun()
-        log = RevisionLog(lead.revision, at_speed=lead.revision.at_speed)
+        log = RevisionLog(lead.revision)
         parts = log.parts()
         first = next(parts)
         self._check_limit()
@@ -255,8 +254,7 @@ class Worker:
         if not self._header(rr, log, kinds):
             return
         for job in skipped:
-            if not self._header(rr, RevisionLog(job.revision, at_speed=job.revision.at_speed),
-                                kinds):
+            if not self._header(rr, RevisionLog(job.revision), kinds):
                 return
             self._pending.count('revisions_logged')
             self._pending.count('revisions_superseded')
@@ -268,13 +266,11 @@ class Worker:
 
     def _header_only(self, job):
         """Configure the sinks of ``job`` and log its header only (a newer one is queued)."""
-        opened = self._configure(job.revision.parameters,
-                                 job.revision.at_speed or job.revision.spectrum)
+        opened = self._configure(job.revision)
         kinds = opened if job.reconfigure else set(self._sinks)
         if not kinds:
             return
-        if self._header(load_rerun(), RevisionLog(job.revision, at_speed=job.revision.at_speed),
-                        kinds):
+        if self._header(load_rerun(), RevisionLog(job.revision), kinds):
             self._pending.count('revisions_logged')
             self._pending.count('revisions_superseded')
             self._each_sink(self._flush, kinds)
@@ -338,8 +334,9 @@ class Worker:
                 self._flush(sink)
         self._each_sink(log, set(self._sinks))
 
-    def _configure(self, parameters, spectrum):
+    def _configure(self, revision):
         """Open, close or replace the sinks whose parameters changed; return the opened kinds."""
+        parameters = revision.parameters
         opened = set()
         for kind, name in SINK_SETTINGS:
             setting = getattr(parameters, name)
@@ -355,7 +352,7 @@ class Worker:
                 # A viewer that does not answer blocks connect_grpc for good
                 # when the blueprint holds the Modes tab (seen with 15 views):
                 # files only get it.
-                layout = layout_of(parameters, spectrum, kind)
+                layout = layout_of(parameters, revision.at_speed or revision.spectrum, kind)
                 self._open(kind, setting, blueprint(*layout))
                 if kind in self._sinks:
                     self._sinks[kind].layout = layout
