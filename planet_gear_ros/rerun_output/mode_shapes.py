@@ -122,7 +122,7 @@ class _Column:
 
 def _strips(points, lengths):
     """
-    Return the line strips of every mode as Arrow arrays, one per mode (slices of one).
+    Return the ``LineStrips2D`` strips column of every mode as Arrow arrays, one per mode.
 
     Parameters
     ----------
@@ -130,6 +130,12 @@ def _strips(points, lengths):
         From :meth:`ModeShapes.marks`.
     lengths : ndarray, shape (S,)
         Points per strip; the strips of a frame hold the P points.
+
+    Returns
+    -------
+    list of pyarrow.ListArray
+        Per mode, a row per frame holding its S strips (what
+        ``ComponentColumn(..., lengths)`` of the strips would make).
 
     """
     import pyarrow as pa
@@ -141,8 +147,10 @@ def _strips(points, lengths):
                                       ).astype(np.int32))
     # Rerun's type exactly (non-null items): the viewer rejects another.
     strips = pa.list_(pa.field('item', point, nullable=False))
-    return [pa.ListArray.from_arrays(offsets, flat.slice(m * frames * count, frames * count),
-                                     type=strips) for m in range(modes)]
+    per_frame = pa.array(np.arange(frames + 1, dtype=np.int32) * len(lengths))
+    return [pa.ListArray.from_arrays(per_frame, pa.ListArray.from_arrays(
+        offsets, flat.slice(m * frames * count, frames * count), type=strips))
+        for m in range(modes)]
 
 
 class ModeShapes:
@@ -256,10 +264,7 @@ def log_mode_shapes(rr, rec, revision, shapes):
         rr.ComponentColumn(rr.LineStrips2D.descriptor_radii(),
                            rr.components.RadiusBatch(np.full(frames, 2.0 * radius)),
                            lengths=np.ones(frames, np.int32)))]
-    import pyarrow as pa
-    frame_offsets = pa.array(np.arange(frames + 1, dtype=np.int32) * strips)
     descriptor = rr.LineStrips2D.descriptor_strips()
     for index, marks in zip(shapes.indices, _strips(shapes.marks(), shapes.mark_lengths)):
-        # A frame's strips: what ComponentColumn(..., lengths=per_frame) would make.
-        column = _Column(descriptor, pa.ListArray.from_arrays(frame_offsets, marks))
-        rec.send_columns(mode_entity(index + 1), indexes=indexes, columns=[column] + shared)
+        rec.send_columns(mode_entity(index + 1), indexes=indexes,
+                         columns=[_Column(descriptor, marks)] + shared)
