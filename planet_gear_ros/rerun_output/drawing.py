@@ -129,20 +129,37 @@ class Drawing:
         self.line_radius = 0.004 * radius
         self.highest_hz = float(highest_hz)
 
-    def _amplify(self, q):
+    def _gains(self, q):
+        """
+        Return, per motion of ``q`` (M, F, n), its gains and largest motions.
+
+        Rows (translation gain, rotation gain, negligible kind, largest
+        translation in m, largest rotation in rad): each motion's own
+        (:func:`gains`).
+        """
         own = self._own
-        translations = np.abs(q @ own[:2].reshape(-1, q.shape[1]).T)
+        translations = np.abs(q @ own[:2].reshape(-1, q.shape[-1]).T)
         angles = np.abs(q @ own[2].T)
-        self.largest_translation = float(np.max(translations, initial=0.0))
-        self.largest_rotation = float(np.max(angles, initial=0.0))
-        self.translation_gain, self.rotation_gain, self.negligible = gains(
-            self.largest_translation, float(np.max(angles * self._radii, initial=0.0)),
-            self.largest_rotation, self._planet_radius)
-        # Drawn (view) coordinates: y is negated, angles halved for the quaternions.
-        self._weights = (self._select * np.array([self.translation_gain,
-                                                  -self.translation_gain,
-                                                  -0.5 * self.rotation_gain])[:, None, None]
-                         ).reshape(-1, q.shape[1])
+        rows = []
+        for t, r_theta, theta in zip(translations.max(axis=(1, 2), initial=0.0),
+                                     (angles * self._radii).max(axis=(1, 2), initial=0.0),
+                                     angles.max(axis=(1, 2), initial=0.0)):
+            rows.append(gains(float(t), float(r_theta), float(theta), self._planet_radius)
+                        + (float(t), float(theta)))
+        return rows
+
+    def _weights(self, translation_gain, rotation_gain):
+        """Rows (3 B, n): drawn x, y and rotation of every body from the physical coordinates."""
+        # Drawn (view) coordinates: y is negated.
+        return (self._select * np.array([translation_gain, -translation_gain,
+                                         -rotation_gain])[:, None, None]
+                ).reshape(-1, self._select.shape[2])
+
+    def _amplify(self, q):
+        ((self.translation_gain, self.rotation_gain, self.negligible, self.largest_translation,
+          self.largest_rotation),) = self._gains(q[None])
+        # Angles halved for the quaternions.
+        self._weights_half = self._weights(self.translation_gain, 0.5 * self.rotation_gain)
 
     def each_amplified(self, physical):
         """
@@ -165,17 +182,7 @@ class Drawing:
 
         """
         q = np.asarray(physical, dtype=float)
-        own = self._own
-        translations = np.abs(q @ own[:2].reshape(-1, q.shape[2]).T)
-        angles = np.abs(q @ own[2].T)
-        turns = (angles * self._radii).max(axis=(1, 2), initial=0.0)
-        factors = []
-        for t, r_theta, theta in zip(translations.max(axis=(1, 2), initial=0.0), turns,
-                                     angles.max(axis=(1, 2), initial=0.0)):
-            gain, turn, _ = gains(float(t), float(r_theta), float(theta), self._planet_radius)
-            factors.append((gain, -gain, -turn))
-        weights = (self._select[None] * np.array(factors)[:, :, None, None]
-                   ).reshape(len(q), -1, q.shape[2])
+        weights = np.array([self._weights(gain, turn) for gain, turn, *_ in self._gains(q)])
         x, y, angle = np.moveaxis((weights @ q.transpose(0, 2, 1)).reshape(
             len(q), 3, len(self.bodies), q.shape[1]), 3, 2).transpose(1, 0, 2, 3)
         translation = np.stack([x + self.centres[:, 0], y + self.centres[:, 1]], axis=-1)
@@ -268,7 +275,7 @@ class Drawing:
 
         """
         bodies, frames = len(self.bodies), len(q)
-        x, y, half_angle = (self._weights @ q.T).reshape(3, bodies, frames)
+        x, y, half_angle = (self._weights_half @ q.T).reshape(3, bodies, frames)
         translation = np.zeros((bodies, frames, 3), dtype)
         np.add(x, self.centres[:, :1], out=translation[:, :, 0], casting='unsafe')
         np.add(y, self.centres[:, 1:], out=translation[:, :, 1], casting='unsafe')
