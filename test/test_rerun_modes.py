@@ -12,11 +12,13 @@ from planet_gear_ros.core import Parameters
 from planet_gear_ros.core.formulations.base import Body
 from planet_gear_ros.core.modal.at_speed import spectrum_at_speed
 from planet_gear_ros.core.modal.whirl import whirl_senses
-from planet_gear_ros.core.revision import compute_revision
-from planet_gear_ros.rerun_output import record_file
+from planet_gear_ros.core.revision import compute_revision, solve_revision
+from planet_gear_ros.rerun_output import record_file, revision_entities
 from planet_gear_ros.rerun_output.drawing import Drawing
 from planet_gear_ros.rerun_output.mode_shapes import (mode_title, phase_motion, PHASES_DEG,
                                                       vibrating)
+from planet_gear_ros.rerun_output.revision_entities import RevisionLog
+from planet_gear_ros_testing.rerun_checks import Log, submit
 from planet_gear_ros_testing.rrd_reader import blueprint_values, entity_paths, read_rows
 
 
@@ -239,3 +241,48 @@ def test_every_mode_drawn_at_once_is_each_drawn_alone(options):
         np.testing.assert_allclose(angle[m], 2 * np.arctan2(quaternion[:, :, 2],
                                                             quaternion[:, :, 3]), atol=1e-12)
     assert len(gains) > 1
+
+
+def _mode_frames(path, entity):
+    """{revision: (frames, points, 2)} of a mode entity's marks, in phase order."""
+    frames = {}
+    for revision, strips in read_rows(path, entity, 'LineStrips2D:strips', 'revision'):
+        frames.setdefault(int(revision), []).append(np.concatenate(strips))
+    return {revision: np.array(rows) for revision, rows in frames.items()}
+
+
+def test_a_revision_that_leaves_the_modes_alone_draws_nothing_new(tmp_path):
+    # Revision 2 changes the response only: the file keeps revision 1's
+    # drawing, which is exactly revision 2's; revision 3 moves the modes.
+    output = Log().output()
+    path = tmp_path / 'modes.rrd'
+    first = Parameters(rerun_recording_path=str(path), response_duration_s=0.002)
+    cases = ((1, first), (2, first.replace(response_duration_s=0.004)),
+             (3, first.replace(pin_stiffness=6e9)))
+    for number, parameters in cases:
+        submit(output, number, parameters)
+        assert output.wait_idle(60)
+    assert output.close(10.0)
+    frames = _mode_frames(path, 'modes/02')
+    assert sorted(frames) == [1, 3]
+    shapes = {number: RevisionLog(solve_revision(p, number, simulated=True)).shapes
+              for number, p in cases}
+    first_mode = shapes[1].indices.index(1)
+    np.testing.assert_array_equal(frames[1], shapes[2].marks()[first_mode].astype(np.float32))
+    np.testing.assert_array_equal(frames[3], shapes[3].marks()[first_mode].astype(np.float32))
+    assert shapes[2].draws_as(shapes[1]) and not shapes[3].draws_as(shapes[1])
+
+
+def test_an_older_revision_logged_late_draws_its_modes_and_keeps_the_newest(monkeypatch):
+    # A superseded revision's header is logged after the newest one's: it
+    # is drawn (on the revision timeline it shows before the newest), and
+    # the newest stays what later revisions are compared with.
+    logged = []
+    monkeypatch.setattr(revision_entities, 'log_mode_shapes',
+                        lambda rr, rec, number, shapes: logged.append(number))
+    p = Parameters(response_duration_s=0.002)
+    log = {n: RevisionLog(solve_revision(p, n, simulated=True)) for n in (4, 5, 6)}
+    drawn = log[5].mode_shapes(None, None)
+    assert log[4].mode_shapes(None, None, drawn) == drawn        # older: drawn, not kept
+    assert log[6].mode_shapes(None, None, drawn) == drawn        # newer, the same: skipped
+    assert logged == [5, 4]

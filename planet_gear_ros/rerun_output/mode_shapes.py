@@ -7,8 +7,9 @@ A mode φ_k (real at rest, complex at carrier speed) moves the gearbox as
 q(θ) = Re(φ_k e^{iθ}) over its phase θ. Each vibrating mode (f > 0) gets
 the drawing of :mod:`.drawing` at PHASE_STEP_DEG steps of θ (24 frames a
 period) on the timeline MODE_PHASE_TIMELINE (a sequence in degrees), once
-per revision, so that playing or scrubbing that timeline animates every
-mode, each in its own view of the *Modes* tab. Each mode is amplified on
+per revision that draws them anew (:meth:`ModeShapes.draws_as`), so that
+playing or scrubbing that timeline animates every mode, each in its own
+view of the *Modes* tab. Each mode is amplified on
 its own (the drawing's rule: the largest translation a tenth of the planet
 radius, the largest rotation 30°): a mode shape has no absolute size.
 
@@ -23,7 +24,8 @@ largest, and the period is drawn from 0° to 360° (the last frame repeats
 the first). The same rows carry ``sim_time`` 0, the ``revision`` and the
 ``wall_time`` they were logged at: on those timelines, where all rows share
 one time, the last row (360°, the extreme) is shown, from its revision on,
-as the header is (:func:`.columns.one_row`).
+as the header is (:func:`.columns.one_row`), until a revision draws them
+differently.
 
 Entities
 --------
@@ -191,6 +193,22 @@ class ModeShapes:
         self.mark_lengths = np.array([len(s) for _, s, _ in marks], np.int32)
         self._owner = np.concatenate([np.full(len(s), b) for b, s, _ in marks])
         self._points = np.concatenate([s for _, s, _ in marks])
+        self._marks = None
+
+    def draws_as(self, other):
+        """
+        Return True if ``other`` (ModeShapes) draws exactly what this one draws.
+
+        The same modes, marks at every phase, pitch circles at rest, colours
+        and line width: a revision whose parameters leave the modes alone
+        (the response's, the sinks', the sensor's) draws nothing new.
+        """
+        return (self.indices == other.indices and self.line_radius == other.line_radius
+                and np.array_equal(self.mark_colors, other.mark_colors)
+                and np.array_equal(self.mark_lengths, other.mark_lengths)
+                and len(self.rest) == len(other.rest)
+                and all(np.array_equal(a, b) for a, b in zip(self.rest, other.rest))
+                and (not self.indices or np.array_equal(self.marks(), other.marks())))
 
     def marks(self):
         """
@@ -205,9 +223,14 @@ class ModeShapes:
         ndarray, shape (M, F, P, 2)
             For the modes of ``indices``, the points of every mark (strips
             of ``mark_lengths`` points), in view coordinates, of
-            q(θ) = Re(φ e^{iθ}) with that origin.
+            q(θ) = Re(φ e^{iθ}) with that origin (computed once).
 
         """
+        if self._marks is None:
+            self._marks = self._drawn_marks()
+        return self._marks
+
+    def _drawn_marks(self):
         # One period (360° repeats 0°): moving the origin to the extreme
         # θ_e is a roll of its frames, q(θ) of φ e^{iθ_e} being q(θ + θ_e) of φ.
         period = PHASES_DEG[:-1]

@@ -161,7 +161,8 @@ class RevisionLog:
         a newer revision waits for at most one part of this one.
 
     Logging order: :meth:`series_settings` and the first part (flushed at
-    once: the first samples on screen), :meth:`header`, the other parts.
+    once: the first samples on screen), :meth:`header` and
+    :meth:`mode_shapes` (files), the other parts.
 
     """
 
@@ -242,7 +243,7 @@ class RevisionLog:
                 names=kind.names, colors=kind.colors,
                 aggregation_policy=rr.components.AggregationPolicy.MinMax), static=True)
 
-    def header(self, rr, rec, drawn_planets=0, mode_shapes=True):
+    def header(self, rr, rec, drawn_planets=0):
         """
         Log the revision's header: spectrum, chart, tables, outlines, Campbell, heat map.
 
@@ -255,9 +256,6 @@ class RevisionLog:
         drawn_planets : int
             Highest planet number an earlier revision drew in ``rec``; the
             planets beyond this one's planet_count are cleared.
-        mode_shapes : bool
-            Log the ``modes/`` entities of the *Modes* tab (False for a sink
-            whose blueprint has no such tab).
 
         Returns
         -------
@@ -292,13 +290,41 @@ class RevisionLog:
                 one_row(rr, rec, entity, revision,
                         rr.Points2D([label[0]], labels=[label[1]], colors=[colors[0]],
                                     radii=[radius]))
-        if mode_shapes:
-            log_mode_shapes(rr, rec, revision, self.shapes)
         if self.operation is not None:
             log_campbell(rr, rec, revision, self.operation, parameters=self.parameters)
         if self.sensitivities is not None:
             log_sensitivities(rr, rec, revision, self.sensitivities)
         return max(planets, drawn_planets)
+
+    def mode_shapes(self, rr, rec, drawn=None):
+        """
+        Log the ``modes/`` entities of the *Modes* tab, unless ``rec`` shows them already.
+
+        A revision drawn as the newest one before it was (``draws_as``) logs
+        nothing: on every timeline that drawing is what ``rec`` shows for it
+        (~75 kB and ~2 ms a revision for the paper's model).
+
+        Parameters
+        ----------
+        rr : module
+            ``rerun``.
+        rec : RecordingStream
+            Where to log (a sink whose blueprint has the *Modes* tab).
+        drawn : (int, ModeShapes) or None
+            Number and shapes of the newest revision whose modes ``rec`` holds.
+
+        Returns
+        -------
+        (int, ModeShapes)
+            The same for ``rec`` from now on.
+
+        """
+        if drawn is not None and drawn[0] < self.number and self.shapes.draws_as(drawn[1]):
+            return drawn
+        log_mode_shapes(rr, rec, self.number, self.shapes)
+        # An older revision logged late (superseded in the queue) keeps the newest.
+        return drawn if drawn is not None and drawn[0] > self.number else (self.number,
+                                                                           self.shapes)
 
     def _chart(self, rr, rec, frequencies):
         chart = spectrum_chart(frequencies, self.mode_colors)

@@ -64,6 +64,7 @@ def record_file(parameters, path, flush_timeout_s=FLUSH_TIMEOUT_S):
         log.series_settings(rr, stream)
         log.send(rr, stream, next(parts))
         log.header(rr, stream)
+        log.mode_shapes(rr, stream)
         forced = forced_operation(revision, lambda reason: None)
         if forced is not None:
             log_order_curves(rr, stream, 0, forced.run, forced.peaks)

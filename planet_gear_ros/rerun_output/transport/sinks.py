@@ -230,6 +230,7 @@ class Sink:
         self.viewer_log = viewer_log
         self.revisions = 0                      # revision headers logged to it
         self.planets = 0                        # highest planet number drawn so far
+        self.modes = None                       # newest revision's mode shapes drawn (files)
         self.layout = None                      # what its blueprint was made of
         self.latest_layout = None               # what its last revision's would be (files)
 

@@ -206,12 +206,12 @@ class Worker:
         self._check_limit()
 
         def header(sink):
+            sink.planets = log.header(rr, sink.stream, sink.planets)
             # Only files carry the Modes tab (see _open): a viewer would get
             # entities no view of its blueprint shows.
             if sink.kind == 'file':
                 sink.latest_layout = layout_of(log.parameters, log.shapes.spectrum, 'file')
-            sink.planets = log.header(rr, sink.stream, sink.planets,
-                                      mode_shapes=sink.kind == 'file')
+                sink.modes = log.mode_shapes(rr, sink.stream, sink.modes)
             sink.revisions += 1
         return self._each_sink(header, kinds)
 
