@@ -102,6 +102,25 @@ def test_every_vibrating_mode_has_a_named_view_and_one_entity(default_file):
     assert '/modes/01' not in entities
 
 
+def test_lin_parker_at_speed_names_each_whirl_on_four_columns(tmp_path):
+    # Its 20 modes on 4 columns, not 5: the longest name then fits a
+    # 1600 px window (seen in the browser, 45 characters; at 5 columns the
+    # views cut the class after 10).
+    path = tmp_path / 'lp.rrd'
+    p = Parameters(model='lin_parker', carrier_speed=200.0, response_duration_s=0.002)
+    record_file(p, path)
+    values = blueprint_values(path)
+    assert [v for (_, c), v in values.items() if c == 'ContainerBlueprint:grid_columns'] == [[4]]
+    names = {v[0] for (_, c), v in values.items() if c == 'ViewBlueprint:display_name'}
+    spectrum = compute_revision(p).at_speed
+    senses = whirl_senses(spectrum, p.formulation.bodies(p))
+    titles = [mode_title(spectrum, i, senses[i]) for i in vibrating(spectrum)]
+    assert len(titles) == 20 and set(titles) <= names
+    marked = [t for t in titles if t.endswith((', FW', ', BW'))]
+    assert len(marked) == sum(s is not None for s in senses) > 0
+    assert max(len(t) for t in titles) <= 45
+
+
 def test_a_mode_moves_as_re_phi_e_i_theta_and_shows_its_extreme_on_sim_time(default_file):
     path, parameters, spectrum = default_file
     bodies = parameters.formulation.bodies(parameters)

@@ -47,6 +47,8 @@ OPERATION = 'Operation'
 DESIGN = 'Sensitivities & fit'
 RUNUP = 'Run-up (order curves)'
 MODES = f'Modes (one period each: scrub timeline {MODE_PHASE_TIMELINE})'
+#: Columns of the Modes tab at most: a view ~400 px wide in a 1600 px window.
+MODE_COLUMNS = 4
 
 
 def _spectrum_chart(rrb):
@@ -106,9 +108,9 @@ def _modes(rrb, modes):
     # No visual bounds of their own (a view's costs ~0.25 ms and 2 kB to
     # encode, 15-20 of them a tenth of the recording's logging): each view
     # fits the pitch circles at rest and the ring's tick, which the marks
-    # stay within. Square-ish, so that the names (frequency, class, wave
-    # number) fit.
-    columns = max(1, math.ceil(math.sqrt(len(modes))))
+    # stay within. Square-ish, at most MODE_COLUMNS wide: the names
+    # (frequency, class, wave number, whirl) fit, more rows do not cut them.
+    columns = max(1, min(MODE_COLUMNS, math.ceil(math.sqrt(len(modes)))))
     # One query for every view (each would convert its own list again).
     contents = rrb.archetypes.ViewContents(query=['$origin', '/modes/rest'])
     return rrb.Grid(*[rrb.Spatial2DView(origin=entity, contents=contents, name=title)

@@ -54,7 +54,7 @@ import numpy as np
 
 from planet_gear_ros.core.modal.at_speed import spectrum_at_speed
 from planet_gear_ros.core.modal.speed_problem import UnstableAtSpeedError
-from planet_gear_ros.core.modal.whirl import whirl_senses
+from planet_gear_ros.core.modal.whirl import WHIRL_MARKS, whirl_senses
 from planet_gear_ros.core.units import RPM_PER_RAD_S
 from planet_gear_ros.rerun_output.campbell_chart import BOUNDS, campbell_chart
 from planet_gear_ros.rerun_output.chart import AXIS_COLOR, GRID_COLOR
@@ -76,7 +76,6 @@ LABEL_SPACING = 0.3
 CROSS_HALF = 0.09          # scene units
 #: Radii (ui points) of excited critical speeds sized by their mesh force.
 MIN_MARKER, MAX_MARKER = 3.0, 9.0
-WHIRL_MARKS = {'forward': 'FW', 'backward': 'BW'}
 #: Frequencies of the Campbell's top row and of the spectrum solved there agree to this.
 SAME_FREQUENCY = 1e-6
 

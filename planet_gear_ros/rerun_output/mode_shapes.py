@@ -40,7 +40,7 @@ import time
 
 import numpy as np
 
-from planet_gear_ros.core.modal.whirl import whirl_senses
+from planet_gear_ros.core.modal.whirl import WHIRL_MARKS, whirl_senses
 from planet_gear_ros.rerun_output.columns import WALL_TIMELINE
 from planet_gear_ros.rerun_output.drawing import Drawing
 
@@ -68,7 +68,10 @@ def mode_title(spectrum, index, whirl=None):
     """
     View name of a mode, e.g. ``mode 05: 1779.4 Hz, planet, k = 2``.
 
-    ``whirl`` (``'forward'``/``'backward'``) is added where it is known.
+    ``whirl`` (``'forward'``/``'backward'``) is added where it is known, as
+    the Campbell diagram marks it (``FW``/``BW``): the longest name,
+    ``mode 19: 10417.9 Hz, translational, k = 1, FW``, fits its view in a
+    1600 px window (see :func:`.blueprint.blueprint`).
     """
     k = int(spectrum.wave_numbers[index])
     title = f'mode {index + 1:02d}: {spectrum.frequencies_hz[index]:.1f} Hz, ' \
@@ -76,7 +79,7 @@ def mode_title(spectrum, index, whirl=None):
     if k >= 0:
         title += f', k = {k}'
     if whirl:
-        title += f', {whirl} whirl'
+        title += f', {WHIRL_MARKS[whirl]}'
     return title
 
 
@@ -84,8 +87,8 @@ def mode_views(parameters, spectrum):
     """
     Return (entity, view name) of every vibrating mode of ``spectrum`` (for the blueprint).
 
-    At carrier speed the translational modes are named forward or backward
-    (:func:`~planet_gear_ros.core.modal.whirl.whirl_senses`).
+    At carrier speed the translational modes are marked forward or backward
+    (``FW``/``BW``, :func:`~planet_gear_ros.core.modal.whirl.whirl_senses`).
     """
     whirls = whirl_senses(spectrum, parameters.formulation.bodies(parameters))
     return [(mode_entity(i + 1), mode_title(spectrum, i, whirls[i])) for i in vibrating(spectrum)]
@@ -269,8 +272,15 @@ def log_mode_shapes(rr, rec, revision, shapes):
     if not shapes.indices:
         return
     radius = shapes.line_radius
-    rec.log('modes/rest', rr.LineStrips2D(shapes.rest, colors=[REST_COLOR], radii=[radius]),
-            static=True)
+    descriptor = rr.LineStrips2D.descriptor_strips()
+    # Static (no index); its strips converted at once, as the modes' are.
+    rest = _strips(np.concatenate(shapes.rest)[None, None], [len(s) for s in shapes.rest])[0]
+    rec.send_columns('modes/rest', indexes=[], columns=[
+        _Column(descriptor, rest),
+        rr.ComponentColumn(rr.LineStrips2D.descriptor_colors(),
+                           rr.components.ColorBatch([REST_COLOR]), lengths=[1]),
+        rr.ComponentColumn(rr.LineStrips2D.descriptor_radii(),
+                           rr.components.RadiusBatch([radius]), lengths=[1])])
     frames, strips = len(PHASES_DEG), len(shapes.mark_lengths)
     per_frame = np.full(frames, strips)
     indexes = [rr.TimeColumn(MODE_PHASE_TIMELINE, sequence=PHASES_DEG.astype(np.int64)),
@@ -287,7 +297,6 @@ def log_mode_shapes(rr, rec, revision, shapes):
         rr.ComponentColumn(rr.LineStrips2D.descriptor_radii(),
                            rr.components.RadiusBatch(np.full(frames, 2.0 * radius)),
                            lengths=np.ones(frames, np.int32)))]
-    descriptor = rr.LineStrips2D.descriptor_strips()
     for index, marks in zip(shapes.indices, _strips(shapes.marks(), shapes.mark_lengths)):
         rec.send_columns(mode_entity(index + 1), indexes=indexes,
                          columns=[_Column(descriptor, marks)] + shared)

@@ -25,6 +25,8 @@ import numpy as np
 #: Orbits flatter than this (angular momentum over that of a circle) count as lines.
 LINEAR_FRACTION = 1e-3
 CENTRAL = ('carrier', 'ring', 'sun')
+#: Short marks of the senses (the rotordynamics notation), for labels and names.
+WHIRL_MARKS = {'forward': 'FW', 'backward': 'BW'}
 
 
 def whirl_senses(spectrum, bodies):
