@@ -30,12 +30,16 @@ series and the drawing, to an ``.rrd`` file.
   the previous one's first samples), for responses of 0.05 s to 100 s.
   Target: p50 ≤ 50 ms, p99 ≤ 150 ms for every duration.
 
-* **Modes tab**: ``record_file`` of the default recording (both
-  formulations; Lin & Parker at its configured carrier speed) with the
-  *Modes* tab (every vibrating mode's animated shape and its view) and
-  without it (no vibrating mode drawn), alternating in one process:
-  medians of wall and CPU time, the median per-round ratios, and the file
-  sizes. Target: within 10 % (issue 26).
+* **Modes tab**: with the *Modes* tab (every vibrating mode's animated
+  shape and its view) and without it (no vibrating mode drawn), both
+  formulations at their defaults, alternating in one process: medians of
+  wall and CPU time, the median per-round ratios, and the file sizes, for
+  ``record_file`` of the default recording, and for a node's file (as the
+  response above: opened by a short first revision, then the default one
+  timed from submit to idle, sized once closed) whose second revision
+  leaves the modes alone or moves them (sun 10 % heavier: its modes drawn
+  anew, and a second blueprint when the file is finalised). Target: within
+  10 % (issue 26).
 
 Each process imports rerun and logs a short warm-up response before its
 clock starts (imports are benchmark 5's business).
@@ -54,6 +58,7 @@ TARGET_RATIO = 0.8
 TARGET_P50_MS = 50.0
 TARGET_P99_MS = 150.0
 TARGET_MODES_RATIO = 1.10
+MOVED = 'modes moved'
 
 COMMON = r'''
 import dataclasses, json, resource, sys, time
@@ -197,7 +202,8 @@ MODES = r'''
 import json, os, resource, sys, time
 import numpy as np
 from planet_gear_ros.core import Parameters
-from planet_gear_ros.rerun_output import mode_shapes, record_file
+from planet_gear_ros.core.revision import solve_revision
+from planet_gear_ros.rerun_output import mode_shapes, record_file, RerunOutput
 model, path, rounds = sys.argv[1], sys.argv[2], int(sys.argv[3])
 p = Parameters(model=model)
 drawn = mode_shapes.vibrating
@@ -216,13 +222,36 @@ def record(with_modes):
     return time.perf_counter() - start, cpu_s() - cpu, os.path.getsize(target)
 
 
-record(True)
-record(False)
-rows = {'with': [], 'without': []}
-for _ in range(rounds):
-    rows['with'].append(record(True))
-    rows['without'].append(record(False))
-print(json.dumps(rows))
+def node_file(with_modes, moved):
+    # As the node records: the file opened by a first revision, then the
+    # default one; ``moved``: its sun 10 % heavier, so its modes move (drawn
+    # anew, and a second blueprint when the file is finalised).
+    mode_shapes.vibrating = drawn if with_modes else (lambda spectrum: [])
+    target = f'{path}.node{int(with_modes)}{int(moved)}.rrd'
+    output = RerunOutput(warn=print)
+    opening = p.replace(rerun_recording_path=target, response_duration_s=0.001)
+    output.submit(solve_revision(opening, 0, simulated=True))
+    assert output.wait_idle(600)
+    second = p.replace(rerun_recording_path=target,
+                       sun_mass=p.sun_mass * (1.1 if moved else 1.0))
+    revision = solve_revision(second, 1, simulated=True)
+    start, cpu = time.perf_counter(), cpu_s()
+    output.submit(revision)
+    assert output.wait_idle(600)
+    result = time.perf_counter() - start, cpu_s() - cpu
+    assert output.close(600)
+    return result + (os.path.getsize(target),)
+
+
+CASES = {'record_file': record,
+         'node file': lambda with_modes: node_file(with_modes, False),
+         'node file, modes moved': lambda with_modes: node_file(with_modes, True)}
+rows = {case: {'with': [], 'without': []} for case in CASES}
+for _ in range(rounds + 1):                 # the first round warms up
+    for case, run in CASES.items():
+        rows[case]['with'].append(run(True))
+        rows[case]['without'].append(run(False))
+print(json.dumps({case: {k: v[1:] for k, v in row.items()} for case, row in rows.items()}))
 '''
 
 
@@ -270,19 +299,19 @@ def _latency(scratch, durations, count):
 
 
 def _modes(scratch, rounds):
-    """record_file with and without the Modes tab, per formulation (medians, ratios)."""
+    """Run the cases of MODES with and without the Modes tab, per formulation (medians, ratios)."""
     table = {}
     for model in ('pust_pesek_radolfova', 'lin_parker'):
-        rows = _run(MODES, model, Path(scratch) / f'modes-{model}', rounds)
-        on, off = np.array(rows['with']), np.array(rows['without'])
-        entry = {'rounds': rounds}
-        for column, name in enumerate(('wall', 'cpu')):
-            entry[f'{name}_ms'] = {'with': float(np.median(on[:, column])) * 1e3,
-                                   'without': float(np.median(off[:, column])) * 1e3}
-            entry[f'{name}_ratio'] = float(np.median(on[:, column] / off[:, column]))
-        entry['size_bytes'] = {'with': int(on[0, 2]), 'without': int(off[0, 2])}
-        entry['size_ratio'] = float(on[0, 2] / off[0, 2])
-        table[model] = entry
+        for case, rows in _run(MODES, model, Path(scratch) / f'modes-{model}', rounds).items():
+            on, off = np.array(rows['with']), np.array(rows['without'])
+            entry = {'rounds': rounds}
+            for column, name in enumerate(('wall', 'cpu')):
+                entry[f'{name}_ms'] = {'with': float(np.median(on[:, column])) * 1e3,
+                                       'without': float(np.median(off[:, column])) * 1e3}
+                entry[f'{name}_ratio'] = float(np.median(on[:, column] / off[:, column]))
+            entry['size_bytes'] = {'with': int(on[0, 2]), 'without': int(off[0, 2])}
+            entry['size_ratio'] = float(on[0, 2] / off[0, 2])
+            table[f'{model}, {case}'] = entry
     return table
 
 
@@ -316,8 +345,10 @@ def main(results_dir, quick=False):
         'peak_rss_growth_mib': growth,
         'seconds_per_simulated_second': rows[-1]['response']['wall_s'] / rows[-1]['duration_s'],
         'modes_tab': modes, 'target_modes_ratio': TARGET_MODES_RATIO,
+        # The default recording's cases; moved modes are the cost of tuning.
         'meets_modes_target': all(max(m['cpu_ratio'], m['wall_ratio'], m['size_ratio'])
-                                  <= TARGET_MODES_RATIO for m in modes.values()),
+                                  <= TARGET_MODES_RATIO for case, m in modes.items()
+                                  if not case.endswith(MOVED)),
     }
     lines = ['response to .rrd (default gearbox, 20 x f_max = 118 kHz), medians of '
              f'{repeats} interleaved rounds in one process per duration; '
@@ -341,7 +372,7 @@ def main(results_dir, quick=False):
                      f'p99 {v["p99_ms"]:6.1f} ms, max {v["max_ms"]:6.1f} ms (n = {v["n"]})')
     lines.append(f'target p50 ≤ {TARGET_P50_MS:g} ms, p99 ≤ {TARGET_P99_MS:g} ms: '
                  f'{"met" if result["meets_latency_target"] else "NOT met"}')
-    lines.append('record_file with / without the Modes tab, medians of '
+    lines.append('with / without the Modes tab, medians of '
                  f'{next(iter(modes.values()))["rounds"]} alternating rounds:')
     for model, m in modes.items():
         wall, cpu, size = m['wall_ms'], m['cpu_ms'], m['size_bytes']
@@ -349,7 +380,8 @@ def main(results_dir, quick=False):
                      f'(x{m["wall_ratio"]:.3f}), CPU {cpu["with"]:.1f} / {cpu["without"]:.1f} '
                      f'ms (x{m["cpu_ratio"]:.3f}), size {size["with"] / 1e3:.0f} / '
                      f'{size["without"] / 1e3:.0f} kB (x{m["size_ratio"]:.3f})')
-    lines.append(f'target ≤ x{TARGET_MODES_RATIO:g}: '
-                 f'{"met" if result["meets_modes_target"] else "NOT met"}')
+    lines.append(f'target ≤ x{TARGET_MODES_RATIO:g} for the default recording: '
+                 f'{"met" if result["meets_modes_target"] else "NOT met"} '
+                 f'(for information: "{MOVED}")')
     result['table'] = '\n'.join(lines)
     return result
