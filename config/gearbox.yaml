@@ -64,6 +64,8 @@
     driven_member: sun
     # highest speed of the driven member (default 6000 rpm); critical speeds are sought in [0, this], faster speed messages are rejected; symbol Omega_max; unit rad/s; range [1e-06, 100000]
     max_input_speed: 628.3185307179587
+    # lowest speed of the driven member in steady operation (0: from standstill); [this, max_input_speed] is the operating range, shaded in the Campbell diagram: the critical speeds below it are passed in run-up only; symbol Omega_op; unit rad/s; range [0, 100000]
+    min_operating_speed: 0.0
     # harmonics 1..K of the mesh frequency that are checked; symbol K; range [1, 50]
     mesh_harmonics: 3
     # speeds sampled on [0, max_input_speed] for the Campbell diagram and for critical speeds of speed-dependent models; symbol S; range [2, 10000]

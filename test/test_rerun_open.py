@@ -5,11 +5,11 @@
 import numpy as np
 import pytest
 
-from planet_gear_ros.core import Parameters
+from planet_gear_ros.core import ParameterError, Parameters
 from planet_gear_ros.core.revision import compute_revision
 from planet_gear_ros.core.units import RPM_PER_RAD_S
 from planet_gear_ros.rerun_output import record_file
-from planet_gear_ros.rerun_output.campbell import CLASS_COLORS, record_campbell
+from planet_gear_ros.rerun_output.campbell import CLASS_COLORS, OPERATING_COLOR, record_campbell
 from planet_gear_ros.rerun_output.campbell_chart import BOUNDS, campbell_chart
 from planet_gear_ros_testing.rrd_reader import blueprint_values, read_rows
 
@@ -216,3 +216,32 @@ def test_record_holds_the_predicted_order_curves_in_a_run_up_tab(model, tmp_path
     names = [v[0] for v in _of(values, 'ViewBlueprint:display_name')
              + _of(values, 'ContainerBlueprint:display_name')]
     assert RUNUP in names and FORCE_VIEW in names
+
+
+@pytest.mark.parametrize('low_rpm', [0.0, 1000.0])
+def test_the_operating_range_is_shaded_and_named(tmp_path, low_rpm):
+    p = Parameters(min_operating_speed=low_rpm / RPM_PER_RAD_S)
+    operation = compute_revision(p).operation
+    path = tmp_path / 'campbell.rrd'
+    record_campbell(operation, path, parameters=p)
+
+    def row(entity, column):
+        ((_, value),) = read_rows(path, f'campbell/chart/{entity}', column, 'revision')
+        return value
+    top_hz = campbell_chart(operation.campbell).top_hz
+    # 2 x 2 pixels of one colour stretched over [low, 6000] rpm x [0, top] Hz.
+    (translation,), (scale,) = (row('band', f'Transform3D:{c}') for c in ('translation', 'scale'))
+    np.testing.assert_allclose(translation, [low_rpm, -top_hz, 0.0], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(scale, [(6000.0 - low_rpm) / 2, top_hz / 2, 1.0], rtol=1e-6)
+    (pixels,) = row('band', 'Image:buffer')
+    assert list(pixels) == list(OPERATING_COLOR) * 4
+    name = f'operating range {low_rpm:.0f}-6000 rpm'
+    assert name in row('labels', 'Points2D:labels')
+    ((_, (table,)),) = read_rows(path, 'campbell/table', 'TextDocument:text', 'revision')
+    assert f'{name.capitalize()} (shaded): the critical speeds below it' in table
+
+
+def test_an_operating_range_above_the_top_speed_is_refused():
+    with pytest.raises(ParameterError, match='min_operating_speed.*must not exceed '
+                                             'max_input_speed'):
+        Parameters(min_operating_speed=700.0)

@@ -37,6 +37,10 @@ Entity layout
     ``LineStrips2D``: dark grey crosses where the meshes do not drive the
     mode (planet phasing, or a mode the mesh deflections do not see);
     labelled the same way.
+``campbell/chart/band``
+    ``Image`` (2 x 2 pixels of OPERATING_COLOR, behind the lines) and its
+    ``Transform3D``: the operating range [min_operating_speed,
+    max_input_speed] shaded over the whole height, named in ``labels``.
 ``campbell/chart/frame``
     The axes and grid lines.
 ``campbell/chart/labels``
@@ -76,6 +80,8 @@ LABEL_SPACING = 0.3
 CROSS_HALF = 0.09          # scene units
 #: Radii (ui points) of excited critical speeds sized by their mesh force.
 MIN_MARKER, MAX_MARKER = 3.0, 9.0
+#: The operating range's shade: a light blue on the white of the view.
+OPERATING_COLOR = (222, 234, 246, 255)
 #: Frequencies of the Campbell's top row and of the spectrum solved there agree to this.
 SAME_FREQUENCY = 1e-6
 
@@ -148,7 +154,7 @@ def _label_positions(chart, sx, sy):
 
 
 def _labels(rr, chart):
-    """Tick labels, axis titles, the modes above, line and harmonic labels: one Points2D."""
+    """Tick labels, axis titles, the modes above, line, range and harmonic labels: one Points2D."""
     sx, sy = chart.scale
     labels = [(position, text, AXIS_COLOR) for position, text in chart.ticks]
     if chart.above:
@@ -160,11 +166,21 @@ def _labels(rr, chart):
                                                               CLASS_COLORS['mixed']))
                for position, line in zip(_label_positions(chart, sx, sy), chart.lines)]
     # Inside the plot, above the line near its end: clear of the mode labels.
+    if chart.operating is not None:
+        # Inside the band, just above the speed axis: below the lowest modes.
+        low, high = chart.operating
+        labels.append((((low + high) / 2, -0.25 / sy), operating_name(chart), AXIS_COLOR))
     labels += [((0.9 * h[1, 0], 0.9 * h[1, 1] - 0.3 / sy), f'{k} x f_m', HARMONIC_COLOR)
                for k, h in chart.harmonics]
     positions, texts, colors = zip(*labels)
     return rr.Points2D(positions, labels=texts, colors=colors,
                        radii=[rr.Radius.ui_points(0.1)], show_labels=True)
+
+
+def operating_name(chart):
+    """Name of the chart's operating range, e.g. ``operating range 1000-6000 rpm``."""
+    low, high = chart.operating
+    return f'operating range {low:.0f}-{high:.0f} rpm'
 
 
 def _critical_label(r):
@@ -185,6 +201,8 @@ def critical_markdown(revision, operation, chart):
              'circles (excited: driven by the meshes; the larger, the larger the mesh force) '
              'and dark grey crosses (not driven), the operating point a black dot; hover for '
              'names and values.', '',
+             *([f'{operating_name(chart).capitalize()} (shaded): the critical speeds below '
+                'it are passed in run-up only.', ''] if chart.operating is not None else []),
              '| rad/s | rpm | harmonic | mode | class | k | f / Hz | driven |',
              '|---:|---:|---:|---:|:---|---:|---:|:---|']
     for r in operation.critical_speeds:
@@ -230,18 +248,30 @@ def log_campbell(rr, stream, revision, operation, amplitudes=None, parameters=No
     parameters : Parameters, optional
         The parameter set of ``operation``: with it, the lines of a
         speed-dependent spectrum are named by their whirl sense
-        (:func:`campbell_whirls`).
+        (:func:`campbell_whirls`) and the operating range is shaded.
 
     """
-    whirls = None if parameters is None else campbell_whirls(parameters, operation)
-    chart = campbell_chart(operation.campbell, whirls)
+    whirls, operating = None, None
+    if parameters is not None:
+        whirls = campbell_whirls(parameters, operation)
+        operating = (parameters.min_operating_speed * RPM_PER_RAD_S,
+                     parameters.max_input_speed * RPM_PER_RAD_S)
+    chart = campbell_chart(operation.campbell, whirls, operating)
     sx, sy = chart.scale
 
-    def row(entity, archetype):
-        one_row(rr, stream, f'{CHART}/{entity}' if entity else CHART, revision, archetype)
+    def row(entity, archetype, *extra):
+        one_row(rr, stream, f'{CHART}/{entity}' if entity else CHART, revision, archetype,
+                *extra)
 
     row('', rr.Transform3D(scale=[sx, sy, 1.0]))
     # Few entities: each row costs Rerun some milliseconds, whatever its size.
+    low, high = chart.operating or (0.0, 0.0)
+    if high > low:
+        # 2 x 2 pixels (Rerun takes a 1 x 1 x 4 array for one channel), stretched.
+        shade = np.full((2, 2, 4), OPERATING_COLOR, np.uint8)
+        row('band', rr.Image(shade, color_model='RGBA', draw_order=-20.0),
+            rr.Transform3D(translation=[low, -chart.top_hz, 0.0],
+                           scale=[(high - low) / 2, chart.top_hz / 2, 1.0]))
     row('frame', rr.LineStrips2D(
         chart.grid + chart.axes,
         colors=[GRID_COLOR] * len(chart.grid) + [AXIS_COLOR] * len(chart.axes),

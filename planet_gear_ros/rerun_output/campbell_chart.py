@@ -72,6 +72,8 @@ class CampbellChart:
         Axis lines and grid lines.
     ticks : list of (position, text)
         Tick labels and axis titles.
+    operating : (float, float) or None
+        The operating range in rpm within the axis (None: not given).
 
     """
 
@@ -84,6 +86,7 @@ class CampbellChart:
     axes: list
     grid: list
     ticks: list
+    operating: tuple = None
 
 
 def _groups(frequencies):
@@ -132,7 +135,7 @@ def line_whirl(modes, whirls):
     return senses.pop() if len(senses) == 1 else None
 
 
-def campbell_chart(campbell, whirls=None):
+def campbell_chart(campbell, whirls=None, operating_rpm=None):
     """
     Lay out the Campbell diagram of ``campbell``.
 
@@ -144,6 +147,9 @@ def campbell_chart(campbell, whirls=None):
     whirls : sequence, optional
         Per column of ``campbell.frequencies_hz`` the whirl sense at the top
         speed (``'forward'``, ``'backward'`` or None).
+    operating_rpm : (float, float), optional
+        Lowest and highest operating speed in rpm (min_operating_speed,
+        max_input_speed), cut to the axis (which ends where the data do).
 
     """
     rpm = np.asarray(campbell.speeds_rpm, dtype=float)
@@ -185,5 +191,9 @@ def campbell_chart(campbell, whirls=None):
     ticks += [((-0.45 / sx, -t - 0.22 / sy), f'{t:g}') for t in hz_ticks]
     ticks += [((top_rpm / 2, 0.62 / sy), 'input speed / rpm'),
               ((0.0, -top_hz - 0.75 / sy), 'f / Hz')]
+    operating = None
+    if operating_rpm is not None:
+        low, high = (min(max(float(s), 0.0), top_rpm) for s in operating_rpm)
+        operating = (low, high)
     return CampbellChart((sx, sy), top_hz, top_rpm, lines, harmonics, above, axes, grid,
-                         ticks)
+                         ticks, operating)

@@ -53,9 +53,9 @@ def indexes(rr, times, revision):
             rr.TimeColumn('revision', sequence=np.full(len(times), revision, np.int64))]
 
 
-def one_row(rr, rec, entity, revision, archetype):
+def one_row(rr, rec, entity, revision, archetype, *extra):
     """
-    Log ``archetype`` as one row at sim_time 0 of ``revision``, at this wall_time.
+    Log ``archetype`` (and ``extra``) as one row at sim_time 0 of ``revision``, at this wall_time.
 
     A revision's header is not a function of time: on each of the node's
     timelines it shows from its revision on (``sim_time`` from 0,
@@ -68,7 +68,7 @@ def one_row(rr, rec, entity, revision, archetype):
     rec.set_time('revision', sequence=revision)
     rec.set_time(WALL_TIMELINE, timestamp=time.time())
     try:
-        rec.log(entity, archetype)
+        rec.log(entity, archetype, *extra)
     finally:
         rec.reset_time()
 

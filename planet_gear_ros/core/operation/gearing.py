@@ -52,6 +52,11 @@ OPERATION_SCHEMA = (
                   1.0e5, 'operation',
                   'highest speed of the driven member (default 6000 rpm); critical speeds are '
                   'sought in [0, this], faster speed messages are rejected'),
+    ParameterSpec('min_operating_speed', 'float', 0.0, 'rad/s', 'Omega_op', 0.0, 1.0e5,
+                  'operation',
+                  'lowest speed of the driven member in steady operation (0: from standstill); '
+                  '[this, max_input_speed] is the operating range, shaded in the Campbell '
+                  'diagram: the critical speeds below it are passed in run-up only'),
     ParameterSpec('mesh_harmonics', 'int', 3, '', 'K', 1, 50, 'operation',
                   'harmonics 1..K of the mesh frequency that are checked'),
     ParameterSpec('campbell_speed_count', 'int', 50, '', 'S', 2, 10000, 'operation',
@@ -159,14 +164,17 @@ def validate(values):
     Raises
     ------
     ParameterError
-        From :class:`Gearing`, or when margin_error_percent exceeds
-        margin_warn_percent.
+        From :class:`Gearing`, when margin_error_percent exceeds
+        margin_warn_percent, or min_operating_speed max_input_speed.
 
     """
     Gearing.from_values(values)
     if values.margin_error_percent > values.margin_warn_percent:
         raise ParameterError('margin_error_percent', 'must not exceed margin_warn_percent '
                              f'({values.margin_warn_percent:g} %)', values.margin_error_percent)
+    if values.min_operating_speed > values.max_input_speed:
+        raise ParameterError('min_operating_speed', 'must not exceed max_input_speed '
+                             f'({values.max_input_speed:g} rad/s)', values.min_operating_speed)
 
 
 def warnings(values, planet_count, equally_spaced=True, pitch_radii=None,
