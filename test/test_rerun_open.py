@@ -238,7 +238,9 @@ def test_the_operating_range_is_shaded_and_named(tmp_path, low_rpm):
     name = f'operating range {low_rpm:.0f}-6000 rpm'
     assert name in row('labels', 'Points2D:labels')
     ((_, (table,)),) = read_rows(path, 'campbell/table', 'TextDocument:text', 'revision')
-    assert f'{name.capitalize()} (shaded): the critical speeds below it' in table
+    below = ': the critical speeds below it are passed in run-up only' if low_rpm else \
+        ', from standstill'
+    assert f'{name.capitalize()} (shaded){below}.' in table
 
 
 def test_an_operating_range_above_the_top_speed_is_refused():

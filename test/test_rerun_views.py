@@ -162,9 +162,9 @@ def test_campbell_operation_and_sensitivity_views_are_laid_out_with_units(record
     assert 'frequency f / Hz' in campbell['name'] and 'input speed / rpm' in campbell['name']
     # The live plots need wall_time, and say so in the view.
     assert (shown['operation/input_speed_rpm']['name']
-            == 'Input speed / rpm (over timeline wall_time: select it below)')
+            == 'Input speed / rpm (timeline wall_time)')
     assert (shown['operation/margin_percent']['name']
-            == 'Separation margin / % (over timeline wall_time: select it below)')
+            == 'Separation margin / % (timeline wall_time)')
     assert shown['campbell/table']['class'] == 'TextDocument'
     assert shown['sensitivity']['class'] == '2D'       # the labelled map, not a tensor view
     assert '(p/f) df/dp' in shown['sensitivity']['name']

@@ -88,20 +88,22 @@ def _vibration(rrb, extent):
 
 
 def _operation(rrb):
-    over_time = f'(over timeline {WALL_TIMELINE}: select it below)'
+    # Short enough for the column: a longer hint was cut after 'wa'.
+    over_time = f'(timeline {WALL_TIMELINE})'
+    # The table under the diagram, where its eight columns fit.
     return rrb.Horizontal(
-        campbell.view(rrb),
+        rrb.Vertical(campbell.view(rrb),
+                     rrb.TextDocumentView(origin='campbell/table', name='Critical speeds'),
+                     row_shares=[2, 1]),
         rrb.Vertical(
             rrb.TimeSeriesView(origin='operation/input_speed_rpm',
                                name=f'Input speed / rpm {over_time}',
                                plot_legend=rrb.PlotLegend(visible=False)),
             rrb.TimeSeriesView(origin='operation/margin_percent',
                                name=f'Separation margin / % {over_time}',
-                               plot_legend=rrb.PlotLegend(visible=False)),
-            rrb.TextDocumentView(origin='campbell/table', name='Critical speeds'),
-            row_shares=[1, 1, 2]),
+                               plot_legend=rrb.PlotLegend(visible=False))),
         sensor.view(rrb),
-        column_shares=[2, 1, 1.5], name=OPERATION)
+        column_shares=[2, 1.2, 1.5], name=OPERATION)
 
 
 def _modes(rrb, modes):

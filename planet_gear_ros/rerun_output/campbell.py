@@ -183,6 +183,14 @@ def operating_name(chart):
     return f'operating range {low:.0f}-{high:.0f} rpm'
 
 
+def _operating_note(chart):
+    if chart.operating is None:
+        return []
+    below = (': the critical speeds below it are passed in run-up only'
+             if chart.operating[0] > 0 else ', from standstill')
+    return [f'{operating_name(chart).capitalize()} (shaded){below}.', '']
+
+
 def _critical_label(r):
     return (f'{r.speed * RPM_PER_RAD_S:.0f} rpm: {r.harmonic} x f_m meets mode '
             f'{r.mode_number:02d} ({r.mode_class}) at {r.frequency_hz:.1f} Hz, '
@@ -201,8 +209,7 @@ def critical_markdown(revision, operation, chart):
              'circles (excited: driven by the meshes; the larger, the larger the mesh force) '
              'and dark grey crosses (not driven), the operating point a black dot; hover for '
              'names and values.', '',
-             *([f'{operating_name(chart).capitalize()} (shaded): the critical speeds below '
-                'it are passed in run-up only.', ''] if chart.operating is not None else []),
+             *_operating_note(chart),
              '| rad/s | rpm | harmonic | mode | class | k | f / Hz | driven |',
              '|---:|---:|---:|---:|:---|---:|---:|:---|']
     for r in operation.critical_speeds:

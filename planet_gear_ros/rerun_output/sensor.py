@@ -47,7 +47,7 @@ def view(rrb):
     return rrb.Vertical(
         rrb.TimeSeriesView(origin='sensor/signal',
                            name=f'Virtual sensor signal (timeline {SIGNAL_TIMELINE}; '
-                           'unit in the table below)',
+                           'unit below)',
                            plot_legend=rrb.PlotLegend(visible=False)),
         rrb.Spatial2DView(origin='sensor/spectrum',
                           name='Predicted line spectrum: |A| over f / kHz'),
