@@ -16,8 +16,12 @@ Continuity
     arrival jitter is not the DAQ's); one that starts later opens a ``gap``
     (the open order blocks are dropped, tracking restarts); one that starts
     earlier overlaps samples already tracked and is refused as ``late``; a
-    change of sample rate opens a gap too. A chunk older than one still
-    waiting is put before it (``reordered``).
+    change of sample rate opens a gap too, and so does the chunk tracked
+    after a late one: the samples refused may lie between the two (a chunk
+    refused because the run's first arrival came late), and a chunk that
+    only seemed to continue would put the signal after them against the
+    angle before them. A chunk older than one still waiting is put before
+    it (``reordered``).
 Arrival delays
     The sample clock starts at the first chunk's arrival, which comes late
     by that chunk's delay; the speed samples are stamped at their arrival
@@ -26,8 +30,12 @@ Arrival delays
     is read at the sample times plus the mean lead of the arrivals over the
     sample clock (their mean delay less the first one's; a running mean of
     the last LAG_MEMORY continued chunks, which follows a slow drift of the
-    DAQ's clock). The angle stays on the sample clock: its phase must not
-    jump between chunks.
+    DAQ's clock). The angle is read at the same lead, so that it turns at
+    the speed of the block: on the first arrival's clock a delay δ of that
+    arrival turns order o by o ρ δ dΩ/dt too fast or slow, a frequency
+    error that leaks a line into its neighbours. Where the lead changes,
+    the angle goes on from where it was at the last sample: its phase does
+    not jump between chunks.
 Refused
     Empty chunks, NaN or inf, a wrong layout, a sample rate that is not a
     positive finite number, vibration before any speed sample: each raises
@@ -166,6 +174,9 @@ class VibrationStream:
         self._rate = None
         self._lag = 0.0           # mean lead of the arrivals over the sample clock, s
         self._lagged = 0          # continued chunks in it
+        self._lead = 0.0          # the lead the angle is read at, s
+        self._turns = 0.0         # added to the angle read there: no jump where it changed
+        self._dropped = False     # a late chunk refused since the last tracked one
 
     # -- input --------------------------------------------------------------
 
@@ -250,6 +261,7 @@ class VibrationStream:
         start = end_s - (x.shape[0] - 1) / sample_rate
         if self._end is not None and start < self._end + 1.0 / sample_rate \
                 - self.settings.max_jitter_s:
+            self._dropped = True
             raise VibrationError(self.topic, 'chunk starts before the last tracked sample at '
                                  f'{self._end:.9g} s (late or overlapping)', start, 'late')
         self.channels = x.shape[1]
@@ -282,7 +294,7 @@ class VibrationStream:
     def _tracked_end(self, end, start, rate):
         """Return the latest time the speed is read at for a chunk (its clock's end, lagged)."""
         expected = None if self._end is None else self._end + 1.0 / rate
-        if expected is None or rate != self._rate or \
+        if expected is None or rate != self._rate or self._dropped or \
                 abs(start - expected) > self.settings.max_jitter_s:
             return end
         clock_end = expected + (end - start)
@@ -291,7 +303,8 @@ class VibrationStream:
     def _track(self, start, x, rate):
         n = x.shape[0]
         jitter = self.settings.max_jitter_s
-        if self._end is not None and rate == self._rate \
+        dropped, self._dropped = self._dropped, False
+        if self._end is not None and rate == self._rate and not dropped \
                 and abs(start - (self._end + 1.0 / rate)) <= jitter:
             arrival, start = start, self._end + 1.0 / rate   # the sample clock
             self._lagged += 1
@@ -299,18 +312,26 @@ class VibrationStream:
         elif self._end is not None and start < self._end + 1.0 / rate - jitter:
             # A reordered chunk that lost its place to a forced drain.
             self.counts['late'] += 1
+            self._dropped = True
             return []
         else:
             if self._end is not None:
                 self.counts['gap'] += 1
                 self.tracker.restart()
             self._lag, self._lagged = 0.0, 0
+            self._lead = self._turns = 0.0
+        # Below a hundredth of a sample (a file's chunks: rounding) the lead is none.
+        lead = self._lag if abs(self._lag) * rate > 0.01 else 0.0
+        if lead != self._lead:
+            # The angle at the last sample read at the new lead, moved back to what it was.
+            was, now = self.speed.angle([self._end + self._lead, self._end + lead])[0]
+            self._turns += was - now
+            self._lead = lead
         times = start + np.arange(n) / rate
         self._end, self._rate = times[-1], rate
-        angle, speed = self.speed.angle(times)
-        # Below a hundredth of a sample (a file's chunks: rounding) the lead is none.
-        if abs(self._lag) * rate > 0.01:
-            speed = self.speed.angle(times + self._lag)[1]
+        angle, speed = self.speed.angle(times + lead)
+        if self._turns:
+            angle = angle + self._turns
         blocks = self.tracker.add(times, angle, speed, x, rate)
         self.counts['blocks'] += len(blocks)
         for block in blocks:
