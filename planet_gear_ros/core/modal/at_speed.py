@@ -179,7 +179,7 @@ def spectrum_at_speed(parameters, speed=None, problem=None):
                          rigid_count=problem.rigid.shape[1])
 
 
-def frequencies_at_speed(parameters, speeds, classes=False):
+def frequencies_at_speed(parameters, speeds, classes=False, problem=None):
     """
     Natural frequencies over a grid of carrier speeds, without modes.
 
@@ -191,6 +191,9 @@ def frequencies_at_speed(parameters, speeds, classes=False):
         Carrier speeds Ω in rad/s.
     classes : bool
         Also return the class and wave number of every frequency.
+    problem : SpeedProblem, optional
+        The prepared problem of ``parameters`` (:func:`speed_problem`), to
+        solve speeds of the same parameters without preparing it again.
 
     Returns
     -------
@@ -213,10 +216,10 @@ def frequencies_at_speed(parameters, speeds, classes=False):
         result = np.tile(frequencies(parameters), (len(speeds), 1))
         if not classes:
             return result
-        labels = np.tile(speed_problem(parameters).solve(0.0, modes=False)[2],
+        labels = np.tile((problem or speed_problem(parameters)).solve(0.0, modes=False)[2],
                          (len(speeds), 1, 1))
         return result, labels[..., 0], labels[..., 1]
-    problem = speed_problem(parameters)
+    problem = problem or speed_problem(parameters)
     n = len(problem.model.mass_diagonal)
     result = np.full((len(speeds), n), np.nan)
     labels = np.tile([-3, -1], (len(speeds), n, 1))

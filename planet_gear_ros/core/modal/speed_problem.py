@@ -229,6 +229,19 @@ class SpeedProblem:
         return (1j * omega[order], np.take(z, order, axis=1) if modes else None,
                 self._codes[order])
 
+    def frequencies_hz(self, speed):
+        """
+        Return the natural frequencies |Im λ| / 2π in Hz (n,) at carrier speed Ω, ascending.
+
+        Those of :meth:`solve`, without modes or labels: what refining a root
+        on the model asks of many speeds. NaN where a block is unstable.
+        """
+        try:
+            lam = self.solve(speed, modes=False)[0]
+        except UnstableAtSpeedError:
+            return np.full(len(self.scale), np.nan)
+        return lam.imag / TWO_PI
+
     def _store(self, index, lam, modes, omegas, z):
         """Write block ``index``'s ω = Im λ and z-modes into its columns of the whole problem."""
         columns = self._offsets[index]

@@ -82,11 +82,15 @@ class SpeedSpectra:
     Every array has shape (n,) for a spectrum that does not depend on speed,
     else (S, n), one row per speed, sorted per row; ``classes`` are names of
     :data:`~.gearing.MODE_CLASSES`, ``wave_numbers`` -1 where a mode has none.
+    ``problem`` is the :class:`~planet_gear_ros.core.modal.speed_problem.SpeedProblem`
+    the rows were solved on (speed-dependent spectra; else None): more speeds
+    of the same parameters are solved on it without preparing it again.
     """
 
     frequencies_hz: np.ndarray
     classes: np.ndarray
     wave_numbers: np.ndarray
+    problem: object = dataclasses.field(default=None, compare=False, repr=False)
 
     @property
     def speed_dependent(self):
@@ -94,7 +98,7 @@ class SpeedSpectra:
         return np.ndim(self.frequencies_hz) == 2
 
 
-def speed_spectra(parameters, carrier_speeds, spectrum=None):
+def speed_spectra(parameters, carrier_speeds, spectrum=None, problem=None):
     """
     Return the :class:`SpeedSpectra` of ``parameters`` at the carrier speeds Ω_c.
 
@@ -106,6 +110,10 @@ def speed_spectra(parameters, carrier_speeds, spectrum=None):
         Carrier speeds in rad/s (absolute).
     spectrum : Spectrum, optional
         The spectrum at rest of ``parameters``, if already solved.
+    problem : SpeedProblem, optional
+        The prepared problem of ``parameters``
+        (:func:`~planet_gear_ros.core.modal.at_speed.speed_problem`), if
+        already built (e.g. the ``problem`` of an earlier result).
 
     Returns
     -------
@@ -120,18 +128,19 @@ def speed_spectra(parameters, carrier_speeds, spectrum=None):
         the class and wave number of each frequency's symmetry block (the
         rigid motions constrained out at speed are ``'rigid'``, at 0 Hz;
         merged blocks are ``mixed``). A row is NaN where the gearbox is
-        unstable at that speed.
+        unstable at that speed. Its ``problem`` is the one they were solved on.
 
     """
     form = parameters.formulation
     if form.speed_dependent(parameters):
+        problem = problem or at_speed.speed_problem(parameters)
         frequencies, codes, waves = at_speed.frequencies_at_speed(
-            parameters, carrier_speeds, classes=True)
+            parameters, carrier_speeds, classes=True, problem=problem)
         names = np.array(MODE_CLASSES + ('rigid',))
         # Codes: 0..2 a class, -2 a rigid motion, -1 or -3 merged/unstable.
         index = np.where(codes >= 0, codes, np.where(codes == -2, len(MODE_CLASSES),
                                                      len(MODE_CLASSES) - 1))
-        return SpeedSpectra(frequencies, names[index], waves)
+        return SpeedSpectra(frequencies, names[index], waves, problem)
     if spectrum is None:
         spectrum = modal_analysis(parameters)
     return SpeedSpectra(spectrum.frequencies_hz, np.asarray(spectrum.classes),

@@ -112,12 +112,16 @@ def analyse(parameters, spectrum, solver=speed_spectra, rule=driven_pairs):
         unstable = np.flatnonzero(np.isnan(spectra.frequencies_hz).any(axis=1))
         if len(unstable):
             limit = stability_limit(v, speeds[unstable[0] - 1], speeds[unstable[0]],
-                                    carrier_ratio)
+                                    carrier_ratio, spectra.problem)
             speeds, spectra = _stable_part(v, speeds[:unstable[0]], limit.stable_speed,
                                            spectra, unstable[0], carrier_ratio, solver,
                                            spectrum)
 
     def exact(speed):
+        if spectra.problem is not None:
+            # The grid's problem: preparing it again per root evaluation cost ~80 % of a
+            # Lin & Parker tolerance sample.
+            return spectra.problem.frequencies_hz(carrier_ratio * speed)
         return solver(v, np.array([carrier_ratio * speed]), spectrum).frequencies_hz[0]
     phasing = Phasing(v.sun_teeth, v.ring_teeth, v.planet_count,
                       is_equally_spaced(v.formulation.angles_rad(v)))
@@ -141,9 +145,11 @@ def analyse(parameters, spectrum, solver=speed_spectra, rule=driven_pairs):
                                    spectra.classes, limit, rigid), limit, driven)
 
 
-def stability_limit(parameters, stable, unstable, carrier_ratio):
+def stability_limit(parameters, stable, unstable, carrier_ratio, problem=None):
     """
     Bisect the first unstable input speed between a stable and an unstable one (rad/s).
+
+    ``problem`` is the prepared speed problem of ``parameters``, if built.
 
     Returns
     -------
@@ -152,7 +158,7 @@ def stability_limit(parameters, stable, unstable, carrier_ratio):
         final bracket (width :data:`LIMIT_TOLERANCE` relative).
 
     """
-    problem = at_speed.speed_problem(parameters)
+    problem = problem or at_speed.speed_problem(parameters)
 
     def error_at(speed):
         try:
@@ -181,7 +187,8 @@ def _stable_part(parameters, speeds, stable_speed, spectra, count, carrier_ratio
     rows = [getattr(spectra, name)[:count] for name in ('frequencies_hz', 'classes',
                                                         'wave_numbers')]
     if stable_speed <= speeds[-1]:
-        return speeds, SpeedSpectra(*rows)
+        return speeds, SpeedSpectra(*rows, spectra.problem)
     ends = (end.frequencies_hz, end.classes, end.wave_numbers)
     return (np.append(speeds, stable_speed),
-            SpeedSpectra(*[np.concatenate([row, last]) for row, last in zip(rows, ends)]))
+            SpeedSpectra(*[np.concatenate([row, last]) for row, last in zip(rows, ends)],
+                         spectra.problem))
