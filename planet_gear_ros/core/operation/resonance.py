@@ -16,6 +16,7 @@ frequency"). Levels: OK for SM >= warn, WARN for SM >= error, else ERROR.
 
 import bisect
 import dataclasses
+import functools
 import math
 import typing
 
@@ -138,22 +139,6 @@ class _Spectra:
         return np.stack([phasing.excited(k, self.wave_numbers) for k in harmonics])
 
 
-def _once_per_speed(frequencies_at):
-    """
-    Return ``frequencies_at`` evaluated once per speed.
-
-    The brackets of several modes and harmonics share grid speeds, and
-    brentq evaluates a bracket's ends again after the check of its sign.
-    """
-    known = {}
-
-    def at(speed):
-        if speed not in known:
-            known[speed] = frequencies_at(speed)
-        return known[speed]
-    return at
-
-
 def _roots_on_grid(spectra, c, harmonic, frequencies_at):
     """(speed, mode) pairs in the grid's span where harmonic · c · Ω = f_mode(Ω)."""
     speeds = spectra.speeds
@@ -218,7 +203,10 @@ def critical_speeds(speeds, frequencies_hz, mesh_hz_per_rad_s, harmonics, classe
     shares = (np.stack([phasing.participation(k, spectra.wave_numbers) for k in harmonics])
               if hasattr(phasing, 'participation') else np.full(excited.shape, math.nan))
     if frequencies_at is not None:
-        frequencies_at = _once_per_speed(frequencies_at)
+        # Once per speed: the brackets of several modes and harmonics share
+        # grid speeds, and brentq evaluates a bracket's ends again after the
+        # check of its sign.
+        frequencies_at = functools.cache(frequencies_at)
     found = []
     for ki, k in enumerate(harmonics):
         if spectra.constant:
