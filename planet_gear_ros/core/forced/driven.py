@@ -28,7 +28,7 @@ import dataclasses
 import numpy as np
 
 from planet_gear_ros.core.forced.excitation import mesh_phases, MeshExcitation
-from planet_gear_ros.core.forced.participation import participation
+from planet_gear_ros.core.forced.participation import mode_shares
 from planet_gear_ros.core.modal.at_speed import spectrum_at_speed, speed_problem
 from planet_gear_ros.core.modal.free_response import EXCITED_FRACTION
 from planet_gear_ros.core.operation.gearing import Gearing
@@ -80,16 +80,32 @@ class DrivenPairs:
         return 'mesh' if bool(self.phasing.excited(harmonic, wave_number)) else 'phasing'
 
 
-def _groups(spectrum):
-    """Yield the indices of each cluster's modes of one wave number (all where unknown)."""
+def _group_sums(spectrum, squares):
+    """
+    Return Σ of ``squares`` (rows, n) over each mode's group, per mode.
+
+    A group is a cluster's modes of one wave number (the whole cluster where
+    one is unknown). The modes are sorted by group and each run summed in
+    mode order by one ``np.add.reduceat``, as a sum per group would.
+    """
     waves = np.asarray(spectrum.wave_numbers)
-    for cluster in spectrum.clusters:
-        indices = np.asarray(cluster.indices)
-        if np.all(waves[indices] >= 0):
-            for wave in np.unique(waves[indices]):
-                yield indices[waves[indices] == wave]
-        else:
-            yield indices
+    n = len(waves)
+    cluster = np.full(n, -1)
+    for index, member in enumerate(spectrum.clusters):
+        cluster[member.start:member.start + member.multiplicity] = index
+    inside = np.flatnonzero(cluster >= 0)
+    # Per cluster: True where every member has a wave number (then split by it).
+    known = np.ones(len(spectrum.clusters), bool)
+    np.logical_and.at(known, cluster[inside], waves[inside] >= 0)
+    key = cluster[inside] * (n + 2) + np.where(known[cluster[inside]], waves[inside] + 1, 0)
+    rank = np.argsort(key, kind='stable')
+    order = inside[rank]
+    starts = np.flatnonzero(np.diff(key[rank], prepend=-1))
+    sums = np.zeros(squares.shape)
+    if len(order):
+        sums[:, order] = np.repeat(np.add.reduceat(squares[:, order], starts, axis=1),
+                                   np.diff(starts, append=len(order)), axis=1)
+    return sums
 
 
 def unit_excitation(parameters):
@@ -127,10 +143,8 @@ def _mesh_shares(spectrum, excitation, gyroscopic=None):
     frequencies may hold modes of several wave numbers (the paper's 1779 Hz
     one), and a harmonic can drive one of them and not the others.
     """
-    share = participation(spectrum, excitation, gyroscopic).share        # (2K, n)
-    per_mode = np.zeros(share.shape)
-    for indices in _groups(spectrum):
-        per_mode[:, indices] = np.sqrt((share[:, indices] ** 2).sum(axis=1))[:, None]
+    share = mode_shares(spectrum, excitation, gyroscopic)[1]             # (2K, n)
+    per_mode = np.sqrt(_group_sums(spectrum, share ** 2))
     half = len(per_mode) // 2
     return np.maximum(per_mode[:half], per_mode[half:])
 

@@ -104,6 +104,22 @@ def participation(spectrum, excitation, gyroscopic=None):
         G per rad/s, needed for a spectrum at a carrier speed other than 0.
 
     """
+    modal, share = mode_shares(spectrum, excitation, gyroscopic)
+    cluster_share = np.stack([np.sqrt((share[:, c.indices] ** 2).sum(axis=1))
+                              for c in spectrum.clusters], axis=1)
+    return Participation(float(spectrum.carrier_speed), excitation.harmonics,
+                         spectrum.frequencies_hz, spectrum.classes, spectrum.wave_numbers, modal,
+                         share, spectrum.clusters, cluster_share,
+                         cluster_share > EXCITED_FRACTION)
+
+
+def mode_shares(spectrum, excitation, gyroscopic=None):
+    """
+    Return the modal forces φᴴ F (K, 2, n) and the shares s_lj (K, n) of :func:`participation`.
+
+    Without the clusters' shares: what :func:`~.driven.driven_pairs` needs
+    at every speed of a grid.
+    """
     modes = spectrum.modes
     forces = excitation.forces                                   # (K, 2, n)
     modal = forces @ modes.conj()                                # φᴴ F
@@ -120,8 +136,4 @@ def participation(spectrum, excitation, gyroscopic=None):
         scale[vibrating] = 2.0 * omega[vibrating] / modal_mass[vibrating]
     with np.errstate(invalid='ignore', divide='ignore'):
         share = np.where(norm[:, None] > 0, np.abs(total) * scale / norm[:, None], 0.0)
-    cluster_share = np.stack([np.sqrt((share[:, c.indices] ** 2).sum(axis=1))
-                              for c in spectrum.clusters], axis=1)
-    return Participation(speed, excitation.harmonics, spectrum.frequencies_hz,
-                         spectrum.classes, spectrum.wave_numbers, modal, share,
-                         spectrum.clusters, cluster_share, cluster_share > EXCITED_FRACTION)
+    return modal, share
