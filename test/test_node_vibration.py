@@ -104,13 +104,19 @@ def profile_signal(true, speed_of, duration, grid, noise=0.0, seed=0):
     return x
 
 
-def play(probe, x, speed_of, after_s=1.5):
-    """Publish ``x`` in chunks at their end and the speed every SPEED_PERIOD_S, in real time."""
+def play(probe, x, speed_of, after_s=1.5, delays=None):
+    """
+    Publish ``x`` in chunks at their end and the speed every SPEED_PERIOD_S, in real time.
+
+    ``delays``: {chunk index: s} sent that much later (as a busy executor stamps it).
+    """
     chunks = len(x) // CHUNK
     duration = chunks * CHUNK / FS
+    delays = delays or {}
     events = [(k * SPEED_PERIOD_S, 'speed', k) for k in
               range(int((duration + after_s) / SPEED_PERIOD_S))]
-    events += [(((c + 1) * CHUNK - 1) / FS, 'chunk', c) for c in range(chunks)]
+    events += [(((c + 1) * CHUNK - 1) / FS + delays.get(c, 0.0), 'chunk', c)
+               for c in range(chunks)]
     events.sort()
     start = time.monotonic()
     for at, kind, k in events:
@@ -230,6 +236,36 @@ def test_lin_parker_run_up_identifies_the_mode_at_speed(start_node, probe, tmp_p
     predicted_rpm, predicted = curve['l3+1 predicted'][:, 0], -curve['l3+1 predicted'][:, 1]
     assert abs(predicted_rpm[np.argmax(predicted)] - peak_rpm[np.argmax(peak)]) <= 6
     assert np.isclose(predicted.max(), peak.max(), rtol=0.1)
+
+
+@pytest.mark.parametrize('delays', [{0: 0.04}, {20: 0.07}])
+def test_late_chunks_do_not_detune_the_comparison(start_node, probe, delays):
+    """
+    A chunk stamped late, as a loaded node's executor did, in the Lin & Parker run-up.
+
+    The first 40 ms: the sample clock starts at its arrival. Or chunk 20
+    70 ms, beyond vibration_max_jitter_s: a gap; chunk 21 is then refused
+    as late, and chunk 22 only seems to continue chunk 20. Tracked on such
+    a clock, lines l3 and l3+2 came out 3-8 x the model's prediction.
+    """
+    true = Parameters(model='lin_parker')
+    duration = 6.0
+    speed_of = ramp(101.0, 107.0, duration)
+    x = profile_signal(true, speed_of, duration, np.linspace(99.0, 109.0, 300))
+    node = node_with(start_node, 'vibration_turns_per_block:=2', params_file=LIN_PARKER)
+    probe.wait_for_services()
+    probe.status_after(lambda: probe.send_speed(101.0), lambda s: True)
+    play(probe, x, speed_of, delays=delays)
+    probe.spin_until(lambda: len(probe.comparisons) >= 10, what='10 comparisons')
+    # Every compared block, not only those the 1 Hz status showed.
+    ratios = [rows(m, ','.join(COLUMNS))[:, 6].max() for m in probe.comparisons]
+    assert max(ratios) < 3.0, ratios
+    warned = [s.message for s in probe.vibration_statuses if 'beyond the factor' in s.message]
+    assert not warned, warned
+    if 20 in delays:
+        last = status_values(probe.vibration_statuses[-1])
+        assert int(last['gaps']) >= 2 and int(last['chunks refused (late)']) >= 1, last
+    assert node.stop(signal.SIGINT) == 0
 
 
 @pytest.mark.parametrize('model,speed', [('pust_pesek_radolfova', 89.65),
