@@ -16,6 +16,7 @@ frequency"). Levels: OK for SM >= warn, WARN for SM >= error, else ERROR.
 
 import bisect
 import dataclasses
+import functools
 import math
 import typing
 
@@ -201,6 +202,11 @@ def critical_speeds(speeds, frequencies_hz, mesh_hz_per_rad_s, harmonics, classe
     excited = spectra.excited(phasing, harmonics)
     shares = (np.stack([phasing.participation(k, spectra.wave_numbers) for k in harmonics])
               if hasattr(phasing, 'participation') else np.full(excited.shape, math.nan))
+    if frequencies_at is not None:
+        # Once per speed: the brackets of several modes and harmonics share
+        # grid speeds, and brentq evaluates a bracket's ends again after the
+        # check of its sign.
+        frequencies_at = functools.cache(frequencies_at)
     found = []
     for ki, k in enumerate(harmonics):
         if spectra.constant:
