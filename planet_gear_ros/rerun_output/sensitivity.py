@@ -122,10 +122,13 @@ def sensitivity_markdown(revision, table):
              'one-sided derivatives (how it splits), ascending. Colours: yellow raises f, '
              f'blue lowers it, full colour at ±{_colour_range(table):.3g}, grey near 0 '
              '(also NaN, left empty below).', '',
-             '| column | parameter | unit | value | |', '|---:|:---|:---|---:|:---|']
-    for j, name in enumerate(table.parameters):
-        note = f'NaN: {table.inactive[name]}' if name in table.inactive else ''
-        lines.append(f'| {j} | {name} | {table.units[j]} | {table.values[j]:g} | {note} |')
+             '| column | parameter | unit | value |', '|---:|:---|:---|---:|']
+    lines += [f'| {j} | {name} | {table.units[j]} | {table.values[j]:g} |'
+              for j, name in enumerate(table.parameters)]
+    # Below the table, where they wrap (a column of them ran off the view).
+    notes = [f'* column {j} ({name}), NaN: {table.inactive[name]}'
+             for j, name in enumerate(table.parameters) if name in table.inactive]
+    lines += [''] + notes if notes else []
     lines += ['', '| mode | f / Hz | mult. | ' + ' | '.join(
         str(j) for j in range(len(table.parameters))) + ' |',
         '|---:|---:|---:|' + '---:|' * len(table.parameters)]
