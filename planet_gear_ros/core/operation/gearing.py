@@ -165,7 +165,7 @@ def validate(values):
     ------
     ParameterError
         From :class:`Gearing`, when margin_error_percent exceeds
-        margin_warn_percent, or min_operating_speed max_input_speed.
+        margin_warn_percent, or min_operating_speed exceeds max_input_speed.
 
     """
     Gearing.from_values(values)
