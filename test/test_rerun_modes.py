@@ -298,10 +298,38 @@ def test_an_older_revision_logged_late_draws_its_modes_and_keeps_the_newest(monk
     # the newest stays what later revisions are compared with.
     logged = []
     monkeypatch.setattr(revision_entities, 'log_mode_shapes',
-                        lambda rr, rec, number, shapes: logged.append(number))
+                        lambda rr, rec, number, shapes, rest: logged.append((number, rest)))
     p = Parameters(response_duration_s=0.002)
     log = {n: RevisionLog(solve_revision(p, n, simulated=True)) for n in (4, 5, 6)}
     drawn = log[5].mode_shapes(None, None)
     assert log[4].mode_shapes(None, None, drawn) == drawn        # older: drawn, not kept
     assert log[6].mode_shapes(None, None, drawn) == drawn        # newer, the same: skipped
-    assert logged == [5, 4]
+    assert logged == [(5, True), (4, False)]         # the static outlines stay 5's
+
+
+def test_revisions_queued_together_keep_their_modes_and_the_newest_names(tmp_path):
+    # Revision 3, the newest of a queue, is logged first and draws as 1
+    # does; 2, superseded, is logged after it and draws otherwise: on the
+    # revision timeline 3 must still show its own drawing, and the file
+    # keep 3's view names.
+    output = Log().output()
+    path = tmp_path / 'queued.rrd'
+    first = Parameters(rerun_recording_path=str(path), response_duration_s=60.0)
+    submit(output, 1, first)
+    assert output.wait_first_samples(1, 60) is not None
+    moved, back = first.replace(pin_stiffness=6e9), first.replace(response_duration_s=0.01)
+    with output._pending.condition:     # queued together, as requests that come fast
+        submit(output, 2, moved)
+        submit(output, 3, back)
+    assert output.wait_idle(60)
+    assert output.close(10.0)
+    assert output.stats['revisions_superseded'] == 2
+    frames = _mode_frames(path, 'modes/02')
+    assert sorted(frames) == [1, 2, 3]
+    for number, parameters in ((2, moved), (3, back)):
+        shapes = RevisionLog(solve_revision(parameters, number, simulated=True)).shapes
+        np.testing.assert_array_equal(
+            frames[number], shapes.marks()[shapes.indices.index(1)].astype(np.float32))
+    # Revision 3's names are those the file opened with: no blueprint of 2's.
+    from rerun.chunk import RrdReader
+    assert len(RrdReader(str(path)).blueprints()) == 1

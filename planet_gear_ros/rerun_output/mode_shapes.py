@@ -30,7 +30,7 @@ differently.
 Entities
 --------
 ``modes/rest``
-    Static ``LineStrips2D``: every pitch circle at rest, grey (latest revision).
+    Static ``LineStrips2D``: every pitch circle at rest, grey (the newest revision's).
 ``modes/NN``
     ``LineStrips2D`` of the marks of mode NN (01 = the lowest frequency,
     the rigid mode is not drawn), one row per phase of PHASES_DEG.
@@ -253,7 +253,7 @@ class ModeShapes:
         return points
 
 
-def log_mode_shapes(rr, rec, revision, shapes):
+def log_mode_shapes(rr, rec, revision, shapes, rest=True):
     """
     Log the entities of the module docstring for one revision.
 
@@ -267,20 +267,24 @@ def log_mode_shapes(rr, rec, revision, shapes):
         Value of the ``revision`` timeline.
     shapes : ModeShapes
         What to draw.
+    rest : bool
+        Also log ``modes/rest`` (static: the latest logged is shown).
 
     """
     if not shapes.indices:
         return
     radius = shapes.line_radius
     descriptor = rr.LineStrips2D.descriptor_strips()
-    # Static (no index); its strips converted at once, as the modes' are.
-    rest = _strips(np.concatenate(shapes.rest)[None, None], [len(s) for s in shapes.rest])[0]
-    rec.send_columns('modes/rest', indexes=[], columns=[
-        _Column(descriptor, rest),
-        rr.ComponentColumn(rr.LineStrips2D.descriptor_colors(),
-                           rr.components.ColorBatch([REST_COLOR]), lengths=[1]),
-        rr.ComponentColumn(rr.LineStrips2D.descriptor_radii(),
-                           rr.components.RadiusBatch([radius]), lengths=[1])])
+    if rest:
+        # Static (no index); its strips converted at once, as the modes' are.
+        circles = _strips(np.concatenate(shapes.rest)[None, None],
+                          [len(s) for s in shapes.rest])[0]
+        rec.send_columns('modes/rest', indexes=[], columns=[
+            _Column(descriptor, circles),
+            rr.ComponentColumn(rr.LineStrips2D.descriptor_colors(),
+                               rr.components.ColorBatch([REST_COLOR]), lengths=[1]),
+            rr.ComponentColumn(rr.LineStrips2D.descriptor_radii(),
+                               rr.components.RadiusBatch([radius]), lengths=[1])])
     frames, strips = len(PHASES_DEG), len(shapes.mark_lengths)
     per_frame = np.full(frames, strips)
     indexes = [rr.TimeColumn(MODE_PHASE_TIMELINE, sequence=PHASES_DEG.astype(np.int64)),

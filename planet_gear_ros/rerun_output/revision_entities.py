@@ -321,10 +321,11 @@ class RevisionLog:
         """
         if drawn is not None and drawn[0] < self.number and self.shapes.draws_as(drawn[1]):
             return drawn
-        log_mode_shapes(rr, rec, self.number, self.shapes)
-        # An older revision logged late (superseded in the queue) keeps the newest.
-        return drawn if drawn is not None and drawn[0] > self.number else (self.number,
-                                                                           self.shapes)
+        # An older revision logged late (superseded in the queue) keeps the
+        # newest: its outlines at rest (static) and what later ones compare with.
+        older = drawn is not None and drawn[0] > self.number
+        log_mode_shapes(rr, rec, self.number, self.shapes, rest=not older)
+        return drawn if older else (self.number, self.shapes)
 
     def _chart(self, rr, rec, frequencies):
         chart = spectrum_chart(frequencies, self.mode_colors)

@@ -201,8 +201,14 @@ class Worker:
                        'revisions, the most one recording may hold; it is finalised and '
                        'recording stops until rerun_recording_path changes')
 
-    def _header(self, rr, log, kinds):
-        """Log the header of ``log`` to the sinks of ``kinds``; False if none is left."""
+    def _header(self, rr, log, kinds, reuse_modes=True):
+        """
+        Log the header of ``log`` to the sinks of ``kinds``; False if none is left.
+
+        ``reuse_modes`` False: the mode shapes are logged even where the
+        file shows them already (older revisions' headers follow, which may
+        draw otherwise at revisions before this one).
+        """
         self._check_limit()
 
         def header(sink):
@@ -210,8 +216,11 @@ class Worker:
             # Only files carry the Modes tab (see _open): a viewer would get
             # entities no view of its blueprint shows.
             if sink.kind == 'file':
-                sink.latest_layout = layout_of(log.parameters, log.shapes.spectrum, 'file')
-                sink.modes = log.mode_shapes(rr, sink.stream, sink.modes)
+                # An older revision logged late leaves the newest's names.
+                if sink.modes is None or log.number > sink.modes[0]:
+                    sink.latest_layout = layout_of(log.parameters, log.shapes.spectrum, 'file')
+                sink.modes = log.mode_shapes(rr, sink.stream,
+                                             sink.modes if reuse_modes else None)
             sink.revisions += 1
         return self._each_sink(header, kinds)
 
@@ -251,7 +260,7 @@ class Worker:
         if not self._each_sink(first_samples, kinds):
             return
         self._pending.first_samples_logged(None if lead.reconfigure else lead.revision.number)
-        if not self._header(rr, log, kinds):
+        if not self._header(rr, log, kinds, reuse_modes=not skipped):
             return
         for job in skipped:
             if not self._header(rr, RevisionLog(job.revision), kinds):
